@@ -38,8 +38,9 @@ def warm_up() -> float:
     from mor import solve
 
     t0 = time.perf_counter()
+    _ = solve(0.3, 1.0, tol=tol_for(0.3)).reflection_info
     for a in (0.3, 0.95):
-        _ = solve(a, 1.0, tol=tol_for(a)).reflection_info
+        solve(a, 1.0, tol=tol_for(a))
         bie.solve(a, 1.0, tol=max(tol_for(a), 1e-9))
     solve(0.6, alpha0=0.4, darcy=1e-3, slip=1.0, tol=1e-10).surface_displacement([0.0], which="inner")
     bie.solve(0.6, alpha0=0.4, darcy=1e-3, slip=1.0, tol=1e-10).surface_displacement([0.0], which="inner")

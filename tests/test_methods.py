@@ -146,3 +146,18 @@ def test_coupled_failure_prints_the_last_converged_solution(coupled, capsys, mon
     res = json.loads(out)
     assert res["cause"] == "newton" and res["eps_reached"] == 0.05 and res["converged"] is False
     assert res["last_converged"]["eps"] == 0.05 and res["last_converged"]["V"] == pytest.approx(last.V, rel=1e-15)
+
+
+def test_help_says_each_default_once_and_the_ranges(capsys):
+    """``tubeflow solve --help`` as the README promises: every default written in words (no
+    "(default: None)", no second default), the ranges, phi explained, the coated cell's force-free
+    restriction."""
+    rc, out, _ = cli(capsys, "solve", "--help")
+    assert rc == 0
+    text = " ".join(out.split())
+    assert "(default: " not in text
+    for needle in ("default inf = no slip", "|beta| < 1 - alpha", "in [0, 0.5] (default 0.25)",
+                   "azimuth around the axis", "force free in this model (no --force or --velocity)",
+                   "wall treatment (default green)", "needs --eps"):
+        assert needle in text, needle
+    assert text.count("(default 0.25)") == 1

@@ -24,8 +24,8 @@ from clirun import cli
 
 import compare.sweep as sw
 import compare.sweep.worker as sw_worker
-from compare import options
 import mor
+from compare import options
 from compare.sweep import SweepError, grid_points, parse_grid, read_journal, read_rows, sweep
 
 PNG = b"\x89PNG\r\n\x1a\n"
