@@ -20,7 +20,6 @@ import numpy as np
 
 from . import axisym, solid
 from .ale_model import AleModel, pinned_free_dofs, solve_linearized
-from .features import derivatives
 from .ngs import require
 from .result import Surface
 
@@ -61,6 +60,13 @@ def pressure_drops(model: AleModel) -> tuple[float, float, float]:
     st = model.state()
     rc = current_radius(model)
     recip = -4.0 * _mom(model, st, _interface_function(model, ngs.CF((1 - rc * rc, 0.0))))
+    drop, shift = end_pressures(model, model.poiseuille)
+    return float(recip), drop, shift
+
+
+def end_pressures(model, poiseuille: bool = True) -> tuple[float, float]:
+    """``(dP+ from the end sections, gauge shift)`` of any model whose ``gfu.components[1]`` is
+    the fluid pressure (the flux-weighted means at ``z = -/+ L``; the shift makes their mean 0)."""
     p = model.gfu.components[1]
     w = (1 - ngs.y * ngs.y) * ngs.y
     ends = []
@@ -69,8 +75,8 @@ def pressure_drops(model: AleModel) -> tuple[float, float, float]:
         ends.append(ngs.Integrate(p * w * ngs.ds(definedon=b), model.mesh) /
                     ngs.Integrate(w * ngs.ds(definedon=b), model.mesh))
     L = model.res.half_length
-    drop = ends[0] - ends[1] - (8 * L if model.poiseuille else 0.0)
-    return float(recip), float(drop), float(-(ends[0] + ends[1]) / 2)
+    drop = ends[0] - ends[1] - (8 * L if poiseuille else 0.0)
+    return float(drop), float(-(ends[0] + ends[1]) / 2)
 
 
 def frozen_factors(model: AleModel) -> tuple[float, float]:
@@ -136,22 +142,34 @@ def nominal_traction(model: AleModel):
 
 
 def surface(model: AleModel, theta: np.ndarray) -> Surface:
-    """The deformed surface, displacement and fluid traction at reference angles ``theta``."""
+    """The deformed surface, displacement and fluid traction at reference angles ``theta``.
+
+    The traction per current area follows from the nominal one by Nanson's formula (2.80),
+    ``da = J |F^-T N| dA`` with the particle's F (hoop included), evaluated just inside it."""
     a, eps = model.alpha, model.eps.Get()
-    pts = model.mesh(a * np.cos(theta), a * np.sin(theta), ngs.BND)
+    c, s = np.cos(theta), np.sin(theta)
+    pts = model.mesh(a * c, a * s, ngs.BND)
     u = model.gfu.components[2]
     disp = eps * u(pts)
     tn = nominal_traction(model)(pts)
-    z0, r0 = a * np.cos(theta), a * np.sin(theta)
-    z, rho = z0 + disp[:, 0], r0 + disp[:, 1]
-    # Cauchy traction = nominal * (rho_ref ds_ref) / (rho_cur ds_cur); ds from the contour series
-    dz, drho = derivatives(z, rho)
-    stretch = np.hypot(dz, drho) / a
-    with np.errstate(divide="ignore", invalid="ignore"):
-        radial = np.where(r0 > 1e-12 * a, r0 / rho, a * np.cos(theta) / drho)   # poles: l'Hopital
-    fac = radial / stretch
-    return Surface(theta=np.asarray(theta, float), z=z, rho=rho, u_z=disp[:, 0], u_rho=disp[:, 1],
-                   t_z=tn[:, 0] * fac, t_rho=tn[:, 1] * fac)
+    F = solid.deformation_gradient(axisym.grad(u), model.eps)
+    J, FiT = F.det(), F.inv().T
+    N = ngs.CF((ngs.x, ngs.y)) / ngs.Norm(ngs.CF((ngs.x, ngs.y)))
+    ratio = J * ngs.Norm(FiT.m * N)
+    in_particle = model.mesh.MaterialCF({"solid": 1.0}, default=0.0)
+    area = np.full(theta.shape, np.nan)
+    t_in = np.clip(theta, 1e-6, np.pi - 1e-6)     # off the axis, where u_rho/rho is 0/0
+    for depth in (1e-7, 1e-6, 1e-5, 1e-4, 1e-3):  # just inside the curved element's boundary
+        miss = ~np.isfinite(area)
+        if not miss.any():
+            break
+        r = a * (1 - depth)
+        pts_in = model.mesh(r * np.cos(t_in[miss]), r * np.sin(t_in[miss]))
+        vals = ratio(pts_in)[:, 0]
+        vals[in_particle(pts_in)[:, 0] < 0.5] = np.nan          # landed in the fluid: deeper
+        area[miss] = vals
+    return Surface(theta=np.asarray(theta, float), z=a * c + disp[:, 0], rho=a * s + disp[:, 1],
+                   u_z=disp[:, 0], u_rho=disp[:, 1], t_z=tn[:, 0] / area, t_rho=tn[:, 1] / area)
 
 
 def bulk(model: AleModel, shift: float):
@@ -162,20 +180,38 @@ def bulk(model: AleModel, shift: float):
     comps = ngs.CF((sig.m[0, 0], sig.m[0, 1], sig.m[1, 1], sig.h))
     mesh = model.mesh
 
-    def points(z, rho):
-        z, rho = np.broadcast_arrays(np.asarray(z, float), np.asarray(rho, float))
-        return mesh(z.ravel(), rho.ravel()), z.shape
-
     def pressure(z, rho):
-        pts, shape = points(z, rho)
-        return (gf[3](pts)[:, 0] + shift).reshape(shape)
+        return at_points(mesh, gf[3], z, rho)[..., 0] + shift
 
     def stress(z, rho):
-        pts, shape = points(z, rho)
-        vals = comps(pts) - shift * np.array([1.0, 0.0, 1.0, 1.0])
-        return {k: vals[:, i].reshape(shape) for i, k in enumerate(("zz", "zrho", "rhorho", "phiphi"))}
+        vals = at_points(mesh, comps, z, rho) - shift * np.array([1.0, 0.0, 1.0, 1.0])
+        return {k: vals[..., i] for i, k in enumerate(("zz", "zrho", "rhorho", "phiphi"))}
 
     return pressure, stress
+
+
+def at_points(mesh, cf, z, rho) -> np.ndarray:
+    """Values of ``cf`` at reference points ``(z, rho)`` (broadcast together), shape ``(..., cf.dim)``."""
+    z, rho = np.broadcast_arrays(np.asarray(z, float), np.asarray(rho, float))
+    vals = np.asarray(cf(mesh(z.ravel(), rho.ravel())))
+    return vals.reshape(z.shape + (cf.dim,))
+
+
+def strain_extremes(model: AleModel) -> tuple[float, float]:
+    """``(smallest principal stretch, largest |J - 1|)`` over the particle's quadrature points.
+
+    The first says how far the particle is squeezed locally (a neo-Hookean surface creases
+    near 0.65 and is linearly unstable below 0.544); the second how well the weakly imposed
+    incompressibility (2.23) holds pointwise -- both deteriorate first at the equator, where
+    the gap's shear is largest."""
+    mesh, k = model.mesh, model.res.order
+    pts = mesh.MapToAllElements(ngs.IntegrationRule(ngs.TRIG, 2 * k), mesh.Materials("solid"))
+    F = solid.deformation_gradient(axisym.grad(model.gfu.components[2]), model.eps)
+    m = F.m(pts).reshape(-1, 2, 2)
+    hoop = F.h(pts)[:, 0]
+    stretch = min(np.linalg.svd(m, compute_uv=False).min(), hoop.min())
+    J = np.linalg.det(m) * hoop
+    return float(stretch), float(np.abs(J - 1).max())
 
 
 def volume_change(model: AleModel) -> float:
