@@ -75,11 +75,11 @@ def _check_regime(sphere: CoatedSphere, l: int, det: float, sign0: float, scale:
         raise ModelBreakdownError(f"{what} is singular: {_regime(sphere, l)}")
     if np.sign(det) != sign0 and (reference is None or np.sign(det) != np.sign(reference())):
         warnings.warn(f"beyond the singular surface of {what}: {_regime(sphere, l)}; the results are finite "
-                      "but belong to the unphysical branch", ModelBreakdownWarning, stacklevel=3)
+                      "but belong to the unphysical branch", ModelBreakdownWarning, stacklevel=4)
     elif abs(det) <= 1e-8 * scale:
         warnings.warn(f"close to the singular surface of {what} (relative determinant {abs(det) / scale:.1e}): "
                       f"{_regime(sphere, l)}; the tractions and deformation are amplified accordingly",
-                      ModelBreakdownWarning, stacklevel=3)
+                      ModelBreakdownWarning, stacklevel=4)
 
 
 _CLOSURE_SIGN = -1.0       # sign of det of the closure rows (A, B) at alpha0 = 0, every kappa0, gamma
@@ -148,6 +148,31 @@ def solve(flow: LambFlow, *, alpha0: float = 0.0, darcy: float, slip: float, poi
         The closure is singular (the Darcy-coating breakdown regime); a
         :class:`~harmonic.exceptions.ModelBreakdownWarning` is issued beyond that surface.
     """
+    sphere, nu, Vp, Op = _inputs(flow, alpha0, darcy, slip, poisson, velocity, rotation)
+    modes = _Modes.of(flow)
+    closure = _closure(sphere, flow, modes, free_V=Vp is None)
+    pol = _poloidal(flow, modes, closure, Vp)
+    tor = _toroidal(flow, modes, sphere, Op)
+    tr = _tractions(modes, pol, tor, sphere)
+    free = Vp is None and Op is None
+    solid, solid_t, resid = _skeleton(modes, sphere, nu, tr) if free else (None, np.zeros((len(modes.keys), 2)), 0.0)
+    out = UnboundedSolution(
+        sphere=sphere, poisson=nu, flow=flow, velocity=pol.V, rotation=tor.Om, force=pol.force, torque=tor.torque,
+        cell_pressure=float(flow.pressure.get((0, 0), 0.0)), free=free, keys=modes.keys, A=pol.A, B=pol.B,
+        C=pol.C, D=pol.D, Ht=tor.Ht, H=tor.H, darcy_c=tr.darcy_c, tau=tr.tau, tau_t=tr.tau_t, solid=solid,
+        solid_t=solid_t, balance_residual=resid, model_validity=assess(sphere, what="unbounded"))
+    if samples is not None:
+        try:
+            th, ph = samples
+        except (TypeError, ValueError):
+            raise ParameterError("samples must be a pair (theta, phi) of angle arrays") from None
+        th, ph = validate.reals("theta", th), validate.reals("phi", ph)
+        object.__setattr__(out, "samples", out.surface_samples(th, ph))
+    return out
+
+
+def _inputs(flow, alpha0, darcy, slip, poisson, velocity, rotation):
+    """Step 1: validate; the coated sphere, Poisson's ratio and the prescribed motion (or None)."""
     if not isinstance(flow, LambFlow):
         raise ParameterError(f"flow must be a LambFlow, got {type(flow).__name__}")
     a0 = validate.interval("alpha0", alpha0, 0.0, 1.0, lo_open=False, hi_open=True)
@@ -159,121 +184,170 @@ def solve(flow: LambFlow, *, alpha0: float = 0.0, darcy: float, slip: float, poi
     for name, v in (("velocity", Vp), ("rotation", Op)):
         if v is not None and v.shape != (3,):
             raise ParameterError(f"{name} must be a 3-vector")
+    return CoatedSphere(1.0, a0, k, g), nu, Vp, Op
 
-    sphere = CoatedSphere(1.0, a0, k, g)
-    lmax = max(flow.lmax, 1)
-    keys = sh.index(lmax, 1)
-    ls = np.array([l for l, _ in keys])
-    N = _norms(lmax)[ls]
-    ns = np.arange(2, lmax + 2)
-    M, _ = sphere.rows(ns)
+
+_I1 = [1, 2, 0]        # positions of the keys (1, 1), (1, -1), (1, 0) (x, y, z) among sh.index(lmax, 1)
+
+
+@dataclass(frozen=True)
+class _Modes:
+    """The modes ``l >= 1`` of a flow: keys, degrees, norms, the closure's degrees ``n = l + 1``."""
+
+    keys: list
+    ls: np.ndarray
+    N: np.ndarray
+    ns: np.ndarray
+
+    @classmethod
+    def of(cls, flow: LambFlow) -> _Modes:
+        lmax = max(flow.lmax, 1)
+        keys = sh.index(lmax, 1)
+        ls = np.array([l for l, _ in keys])
+        return cls(keys, ls, _norms(lmax)[ls], np.arange(2, lmax + 2))
+
+    def coefficients(self, coeffs) -> np.ndarray:
+        return np.array([coeffs.get(key, 0.0) for key in self.keys])
+
+
+@dataclass(frozen=True)
+class _Closure:
+    M: np.ndarray       # interfacial rows per degree, columns (A, B, C, D)
+    R: np.ndarray       # per mode: (A, B) = R (C, D)
+    K1: np.ndarray      # free translation at degree 1 (_translation_matrix)
+    forced_1: bool      # the flow forces degree 1
+
+
+def _closure(sphere: CoatedSphere, flow: LambFlow, modes: _Modes, free_V: bool) -> _Closure:
+    """Step 2: the interfacial closure per degree, ``(A, B) = R (C, D)``, with the regime checks."""
+    M, _ = sphere.rows(modes.ns)
     MAB, MCD = M[:, :, :2], M[:, :, 2:]
-    free_V = Vp is None
-    poloidal = sorted({l for l, _ in list(flow.phi) + list(flow.pressure) if l >= 2} | (set() if free_V else {1}))
-    R = np.zeros((len(ns), 2, 2))
+    forced = [l for l, _ in list(flow.phi) + list(flow.pressure)]
+    poloidal = sorted({l for l in forced if l >= 2} | (set() if free_V else {1}))
+    R = np.zeros((len(modes.ns), 2, 2))
     if poloidal:
         j = np.array(poloidal) - 1
         det = np.linalg.det(MAB[j])
         scale = np.abs(MAB[j]).reshape(len(j), -1).max(axis=1) ** 2
         for jj, l, dd, sc in zip(j, poloidal, det, scale):
             _check_regime(sphere, l, dd, _CLOSURE_SIGN, sc, f"the interfacial closure of degree {l}",
-                          lambda jj=jj: np.linalg.det(_reference_rows(sphere, ns)[jj, :, :2]))
+                          lambda jj=jj: np.linalg.det(_reference_rows(sphere, modes.ns)[jj, :, :2]))
         R[j] = -np.linalg.solve(MAB[j], MCD[j])
-    forced_1 = any(l == 1 for l, _ in list(flow.phi) + list(flow.pressure))
+    forced_1 = 1 in forced
     K1 = _translation_matrix(M[0])
     if free_V and forced_1:
         _check_regime(sphere, 1, np.linalg.det(K1), _TRANSLATION_SIGN, np.abs(K1).max() ** 2,
                       "the free-translation condition (the particle's drag)",
-                      lambda: np.linalg.det(_translation_matrix(_reference_rows(sphere, ns)[0])))
-    Rk = R[ls - 1]
+                      lambda: np.linalg.det(_translation_matrix(_reference_rows(sphere, modes.ns)[0])))
+    return _Closure(M, R[modes.ls - 1], K1, forced_1)
 
-    phi = np.array([flow.phi.get(key, 0.0) for key in keys])
-    pst = np.array([flow.pressure.get(key, 0.0) for key in keys])
-    psi = np.array([flow.psi.get(key, 0.0) for key in keys])
-    C = ls * N * phi
-    D = ls * N * pst / (2 * (2 * ls + 3))
-    i1 = [1, 2, 0]                                           # keys (1, 1), (1, -1), (1, 0): x, y, z
+
+@dataclass(frozen=True)
+class _Poloidal:
+    A: np.ndarray
+    B: np.ndarray
+    C: np.ndarray
+    D: np.ndarray
+    V: np.ndarray
+    force: np.ndarray
+
+
+def _poloidal(flow: LambFlow, modes: _Modes, cl: _Closure, Vp) -> _Poloidal:
+    """Step 3: the Sampson coefficients of every mode and the translation ``V`` (free: zero force
+    (3.57); prescribed: ``Vp``), in the particle frame (uniform flow ``-V``)."""
+    ls, N, Rk = modes.ls, modes.N, cl.R
+    C = ls * N * modes.coefficients(flow.phi)
+    D = ls * N * modes.coefficients(flow.pressure) / (2 * (2 * ls + 3))
     N1 = sh.norm(1)
-
     A = Rk[:, 0, 0] * C + Rk[:, 0, 1] * D
     B = Rk[:, 1, 0] * C + Rk[:, 1, 1] * D
-    if free_V:
+    if Vp is None:
         # zero force (3.57): B(l = 1) = 0 with the particle frame's uniform flow -V
-        if forced_1:
-            rhs = -(np.outer(M[0][:, 2], C[i1]) + np.outer(M[0][:, 3], D[i1]))
-            AV = np.linalg.solve(K1, rhs)
+        if cl.forced_1:
+            rhs = -(np.outer(cl.M[0][:, 2], C[_I1]) + np.outer(cl.M[0][:, 3], D[_I1]))
+            AV = np.linalg.solve(cl.K1, rhs)
         else:
             AV = np.zeros((2, 3))   # no degree-1 forcing: no translation, no degree-1 disturbance
         V = AV[1]
-        C[i1] -= N1 * V
-        A[i1] = AV[0]
-        B[i1] = 0.0
+        C[_I1] -= N1 * V
+        A[_I1] = AV[0]
+        B[_I1] = 0.0
     else:
         V = Vp.copy()
-        C[i1] -= N1 * V
-        A[i1] = Rk[i1, 0, 0] * C[i1] + Rk[i1, 0, 1] * D[i1]
-        B[i1] = Rk[i1, 1, 0] * C[i1] + Rk[i1, 1, 1] * D[i1]
+        C[_I1] -= N1 * V
+        A[_I1] = Rk[_I1, 0, 0] * C[_I1] + Rk[_I1, 0, 1] * D[_I1]
+        B[_I1] = Rk[_I1, 1, 0] * C[_I1] + Rk[_I1, 1, 1] * D[_I1]
+    return _Poloidal(A, B, C, D, V, -4 * np.pi * B[_I1] / N1)
 
-    # toroidal: Psi^I = rho Psi* + sigma Omega (l = 1); torque-free Omega = Psi*_1 (also the g -> 0 limit)
-    Om = psi[i1].copy() if Op is None else Op.copy()
-    Ht = N * psi
-    rho_l = np.array([toroidal.fluid_response(l, sphere.g)[0] for l in range(lmax + 1)])
+
+@dataclass(frozen=True)
+class _Toroidal:
+    Om: np.ndarray
+    Ht: np.ndarray
+    H: np.ndarray
+    torque: np.ndarray
+
+
+def _toroidal(flow: LambFlow, modes: _Modes, sphere: CoatedSphere, Op) -> _Toroidal:
+    """Step 4: ``Psi^I = rho Psi* + sigma Omega`` (l = 1); torque-free ``Omega = Psi*_1`` (also the
+    ``g -> 0`` limit) unless prescribed."""
+    ls, N1 = modes.ls, sh.norm(1)
+    psi = modes.coefficients(flow.psi)
+    Om = psi[_I1].copy() if Op is None else Op.copy()
+    Ht = modes.N * psi
+    rho_l = np.array([toroidal.fluid_response(l, sphere.g)[0] for l in range(int(ls.max()) + 1)])
     H = rho_l[ls] * Ht
-    H[i1] += toroidal.fluid_response(1, sphere.g)[1] * N1 * Om
-    force = -4 * np.pi * B[i1] / N1
-    torque = -8 * np.pi * H[i1] / N1
+    H[_I1] += toroidal.fluid_response(1, sphere.g)[1] * N1 * Om
+    return _Toroidal(Om, Ht, H, -8 * np.pi * H[_I1] / N1)
 
-    # tractions on r = 1 (Sampson series of the total field)
-    ser = Modes(ls + 1, A, B, C, D, 1.0).on_sphere()
+
+@dataclass(frozen=True)
+class _Tractions:
+    Pi: np.ndarray       # normal traction per mode on r = 1
+    darcy_c: np.ndarray  # Darcy pressure coefficients
+    tau: np.ndarray      # poloidal shear traction
+    tau_t: np.ndarray    # toroidal shear traction
+
+
+def _tractions(modes: _Modes, pol: _Poloidal, tor: _Toroidal, sphere: CoatedSphere) -> _Tractions:
+    """Step 5: tractions on ``r = 1`` (Sampson series of the total field)."""
+    ls = modes.ls
+    ser = Modes(ls + 1, pol.A, pol.B, pol.C, pol.D, 1.0).on_sphere()
     nn = ((ls + 1) * ls).astype(float)
     Pi = -ser.s_rr
-    cdarcy = Pi / (1 + sphere.beta(ls))
-    tau = -ser.s_rt / nn
-    tau_t = (ls - 1) * Ht - (ls + 2) * H
-    p0 = flow.pressure.get((0, 0), 0.0)
+    return _Tractions(Pi, Pi / (1 + sphere.beta(ls)), -ser.s_rt / nn, (ls - 1) * tor.Ht - (ls + 2) * tor.H)
 
-    free = Vp is None and Op is None
-    solid = None
-    solid_t = np.zeros((len(keys), 2))
+
+def _skeleton(modes: _Modes, sphere: CoatedSphere, nu: float, tr: _Tractions):
+    """Step 6 (free particle): the skeleton of every loaded mode, poloidal (:func:`solve_degree`)
+    and toroidal; returns the per-mode solutions and the largest balance residual."""
+    ls, tau, Pi, tau_t = modes.ls, tr.tau, tr.Pi, tr.tau_t
     resid = 0.0
-    if free:
-        solid_list: list = [None] * len(keys)
-        groups: dict[int, list[int]] = {}
-        for i, l in enumerate(ls):
-            if tau[i] != 0.0 or Pi[i] != 0.0:
-                groups.setdefault(int(l), []).append(i)
-        for l, idx in groups.items():
-            if len(idx) <= 2:
-                for i in idx:
-                    d = solve_degree(l, sphere, nu, float(tau[i]), float(Pi[i]))
-                    resid = max(resid, d.residual)
-                    solid_list[i] = d
-            else:   # the degree's solution is linear in (tau, Pi): two solves serve every order
-                st, sc = solve_degree(l, sphere, nu, 1.0, 0.0), solve_degree(l, sphere, nu, 0.0, 1.0)
-                for i in idx:
-                    d = DegreeSolution(l, st.terms, tau[i] * st.coef + Pi[i] * sc.coef, 0.0)
-                    if l == 1:
-                        resid = max(resid, _balance_residual(d, sphere, float(tau[i]), float(Pi[i])))
-                    solid_list[i] = d
-        for i, l in enumerate(ls):
-            if tau_t[i] != 0.0:
-                a, b, rr = toroidal.solid_degree(int(l), a0, float(tau_t[i]))
-                solid_t[i] = (a, b)
-                resid = max(resid, rr)
-        solid = tuple(solid_list)
-    out = UnboundedSolution(
-        sphere=sphere, poisson=nu, flow=flow, velocity=V, rotation=Om, force=force, torque=torque,
-        cell_pressure=float(p0), free=free, keys=keys, A=A, B=B, C=C, D=D, Ht=Ht, H=H,
-        darcy_c=cdarcy, tau=tau, tau_t=tau_t, solid=solid, solid_t=solid_t, balance_residual=resid,
-        model_validity=assess(sphere, what="unbounded"))
-    if samples is not None:
-        try:
-            th, ph = samples
-        except (TypeError, ValueError):
-            raise ParameterError("samples must be a pair (theta, phi) of angle arrays") from None
-        th, ph = validate.reals("theta", th), validate.reals("phi", ph)
-        object.__setattr__(out, "samples", out.surface_samples(th, ph))
-    return out
+    solid: list = [None] * len(modes.keys)
+    groups: dict[int, list[int]] = {}
+    for i, l in enumerate(ls):
+        if tau[i] != 0.0 or Pi[i] != 0.0:
+            groups.setdefault(int(l), []).append(i)
+    for l, idx in groups.items():
+        if len(idx) <= 2:
+            for i in idx:
+                d = solve_degree(l, sphere, nu, float(tau[i]), float(Pi[i]))
+                resid = max(resid, d.residual)
+                solid[i] = d
+        else:   # the degree's solution is linear in (tau, Pi): two solves serve every order
+            st, sc = solve_degree(l, sphere, nu, 1.0, 0.0), solve_degree(l, sphere, nu, 0.0, 1.0)
+            for i in idx:
+                d = DegreeSolution(l, st.terms, tau[i] * st.coef + Pi[i] * sc.coef, 0.0)
+                if l == 1:
+                    resid = max(resid, _balance_residual(d, sphere, float(tau[i]), float(Pi[i])))
+                solid[i] = d
+    solid_t = np.zeros((len(modes.keys), 2))
+    for i, l in enumerate(ls):
+        if tau_t[i] != 0.0:
+            a, b, rr = toroidal.solid_degree(int(l), sphere.core, float(tau_t[i]))
+            solid_t[i] = (a, b)
+            resid = max(resid, rr)
+    return tuple(solid), solid_t, resid
 
 
 # ============================================================================ tube units (Section 4.4.4)
