@@ -38,7 +38,7 @@ from harmonic.coating_validity import assess_result
 from harmonic.exceptions import ParameterError
 from harmonic.legendre import mode_functions
 from harmonic.modes import Modes
-from harmonic.particle import CoatedCell, SurfaceTraction, describe
+from harmonic.particle import CoatedCell, Solution, SurfaceTraction, describe, plain
 from harmonic.poroelastic import CoatingDeformation, solve_coating
 from harmonic.refine import Refinement, changes, modes_for_tol, refine
 from harmonic.threads import single_thread
@@ -201,7 +201,7 @@ def _rounding_floor(x: CoatedDiscrete) -> float:
 
 
 @dataclass
-class CoatedBieSolution:
+class CoatedBieSolution(Solution):
     """Coated cell on the tube axis by boundary integrals; the same fields as the MoR's result.
 
     ``K, D, V`` (4.46)-(4.47), ``dP_extra`` (4.5), ``cell_pressure`` (4.75), the traction and
@@ -209,26 +209,16 @@ class CoatedBieSolution:
     :mod:`harmonic.poroelastic`), the Darcy pressure and flux in the coating.
     """
 
-    alpha: float
+    # the fields of harmonic.particle.Solution (force 0: force free), then:
     response: CoatedSphere
     poisson: float
     variant: str
-    tol: float
-    K: float
-    D: float
-    V: float
-    dP_extra: float
-    converged: bool
-    error_estimate: float
     modes: int
     nodes: int
     panels: int
-    elapsed_s: float
     discrete: CoatedDiscrete = field(repr=False)
-    method: str = "bie"
+    method: str = field(default="bie", kw_only=True)
     shape: str = "sphere"
-    force: float = 0.0
-    estimates: dict[str, float] = field(default_factory=dict)
     particle: CoatedCell | None = None  # the description solved
     #: range and physical bounds (:mod:`harmonic.coating_validity`)
     model_validity: object = field(default=None, repr=False)
@@ -237,14 +227,6 @@ class CoatedBieSolution:
         if self.particle is None:
             r = self.response
             self.particle = CoatedCell(r.radius, r.core, r.darcy, r.slip, self.poisson)
-
-    @property
-    def V_hat(self) -> float:
-        return self.V
-
-    @property
-    def V_tilde(self) -> float:
-        return 0.0
 
     @property
     def coated(self) -> bool:
@@ -293,7 +275,7 @@ class CoatedBieSolution:
                    alpha0=self.response.core, darcy=self.response.darcy, slip=self.response.slip,
                    poisson=self.poisson, gamma_tilde=self.response.gamma_tilde,
                    estimates={k: float(v) for k, v in self.estimates.items()})
-        return {k: (float(v) if isinstance(v, (float, np.floating)) else v) for k, v in out.items()}
+        return plain(out)
 
 
 def solve_coated(alpha: float | CoatedCell, *, alpha0: float | None = None, darcy: float | None = None,
@@ -320,8 +302,10 @@ def solve_coated(alpha: float | CoatedCell, *, alpha0: float | None = None, darc
     V = d.D / d.K
     pp, pt = d.pressure_drops
     dP = 0.0 if variant == "unbounded" else pp + V * pt    # no tube: no extra pressure drop
-    out = CoatedBieSolution(alpha, sphere, poisson, variant, tol, d.K, d.D, V, dP, r.converged,
-                            float(r.estimate), d.N, d.nodes, d.panels, time.perf_counter() - t0, d,
+    out = CoatedBieSolution(response=sphere, poisson=poisson, variant=variant, modes=d.N, nodes=d.nodes,
+                            panels=d.panels, discrete=d, alpha=alpha, force=0.0, tol=tol,
+                            K=d.K, D=d.D, V=V, V_hat=V, V_tilde=0.0, dP_extra=dP, converged=r.converged,
+                            error_estimate=float(r.estimate), elapsed_s=time.perf_counter() - t0,
                             estimates=dict(r.estimates), particle=particle)
     regime = ""
     if d.K < 1e-3:

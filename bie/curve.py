@@ -49,6 +49,7 @@ import scipy.linalg as sla
 from harmonic import faxen, validate
 from harmonic.curve import GeneratingCurve
 from harmonic.exceptions import ParameterError
+from harmonic.particle import plain
 from harmonic.refine import changes
 from harmonic.refine import refine as run_refinement
 from harmonic.threads import single_thread
@@ -57,6 +58,7 @@ from . import operators as ops
 from .discrete import REFINE_STEP, Resolution, initial_resolution
 from .geometry import Panels, can_panels, curve_edges, curve_panels
 from .quadrature import lagrange_matrix
+from .result import BieFields
 from .wallmatrix import kgrid
 
 VARIANTS = ("green", "wall", "unbounded")
@@ -197,7 +199,7 @@ def solve_curve_once(curve: GeneratingCurve, variant: str, res: Resolution, *,
 
 
 @dataclass
-class CurveSolution:
+class CurveSolution(BieFields):
     """Result of :func:`solve_curve` (the keys of :class:`bie.solver.BieSolution` where they
     apply; ``shape = "curve"``).
 
@@ -217,31 +219,11 @@ class CurveSolution:
         wavenumber grid widened) at each level.
     """
 
-    curve: GeneratingCurve = field(repr=False)
-    alpha: float
-    variant: str
-    force: float
-    tol: float
-    K: float
-    D: float
-    D_reciprocal: float
-    V: float
-    V_hat: float
-    V_tilde: float
-    dP_extra: float
-    dP_extra_error: float
-    converged: bool
-    error_estimate: float
-    nodes: int
-    panels: int
-    elapsed_s: float
+    curve: GeneratingCurve = field(repr=False)   # and the fields of bie.result.BieFields
     volume: float
     centroid: float
     discrete: CurveDiscrete = field(repr=False)
     coarse: CurveDiscrete = field(repr=False)
-    allow_unconverged: bool = False
-    estimates: dict = field(default_factory=dict)
-    method: str = "bie"
     shape: str = "curve"
 
     @property
@@ -251,14 +233,6 @@ class CurveSolution:
 
         return Body(self.curve)
 
-    @property
-    def wall_nodes(self) -> int:
-        return 0 if self.discrete.can is None else self.discrete.can.size
-
-    @property
-    def wavenumbers(self) -> int:
-        return 0 if self.discrete.grid is None else self.discrete.grid.size
-
     def to_dict(self) -> dict:
         """JSON-ready summary."""
         keys = ("method", "shape", "alpha", "variant", "force", "tol", "K", "D", "D_reciprocal", "V",
@@ -266,9 +240,7 @@ class CurveSolution:
                 "panels", "elapsed_s", "volume", "centroid", "wall_nodes", "wavenumbers")
         out = {k: getattr(self, k) for k in keys}
         out["curve"] = self.curve.label
-        return {k: (float(v) if isinstance(v, (float, np.floating)) else
-                    int(v) if isinstance(v, (int, np.integer)) and not isinstance(v, bool) else v)
-                for k, v in out.items()}
+        return plain(out)
 
     def traction(self, t, V: float | None = None) -> dict[str, np.ndarray]:
         """Traction of the fluid on the particle at curve parameters ``t`` in ``[0, pi]`` for

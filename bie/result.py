@@ -10,7 +10,7 @@ import numpy as np
 
 from harmonic import validate
 from harmonic.exceptions import ParameterError
-from harmonic.particle import SurfaceTraction
+from harmonic.particle import Solution, SurfaceTraction, plain
 from harmonic.refine import refine
 from harmonic.threads import single_thread
 
@@ -20,8 +20,30 @@ from .quadrature import lagrange_matrix
 from .wallmatrix import kgrid
 
 
+@dataclass(kw_only=True)
+class BieFields(Solution):
+    """The fields a rigid particle's bie result adds to :class:`harmonic.particle.Solution`
+    (:class:`BieSolution`, :class:`bie.curve.CurveSolution`); ``discrete`` is the subclass's."""
+
+    variant: str
+    D_reciprocal: float
+    dP_extra_error: float
+    nodes: int
+    panels: int
+    allow_unconverged: bool = False
+    method: str = "bie"
+
+    @property
+    def wall_nodes(self) -> int:
+        return 0 if self.discrete.can is None else self.discrete.can.size
+
+    @property
+    def wavenumbers(self) -> int:
+        return 0 if self.discrete.grid is None else self.discrete.grid.size
+
+
 @dataclass
-class BieSolution:
+class BieSolution(BieFields):
     """Result of :func:`solve` (fields as in the JSON contract of ``tubeflow solve``).
 
     Attributes
@@ -56,43 +78,16 @@ class BieSolution:
         Wall time of the solve (both resolutions).
     """
 
-    alpha: float
+    # the fields of harmonic.particle.Solution and of BieFields, then:
     aspect: float
     shape: str
-    variant: str
-    force: float
-    tol: float
-    K: float
-    D: float
-    D_reciprocal: float
-    V: float
-    V_hat: float
-    V_tilde: float
-    dP_extra: float
-    dP_extra_error: float
-    converged: bool
-    error_estimate: float
-    nodes: int
-    panels: int
-    elapsed_s: float
     discrete: Discrete = field(repr=False)
     coarse: Discrete = field(repr=False)
-    allow_unconverged: bool = False
-    method: str = "bie"
-    estimates: dict[str, float] = field(default_factory=dict)
     particle: object = None  # the description solved (harmonic.particle.Sphere or Spheroid)
 
     @property
     def coated(self) -> bool:
         return False
-
-    @property
-    def wall_nodes(self) -> int:
-        return 0 if self.discrete.can is None else self.discrete.can.size
-
-    @property
-    def wavenumbers(self) -> int:
-        return 0 if self.discrete.grid is None else self.discrete.grid.size
 
     def to_dict(self) -> dict:
         """JSON-ready summary (plain Python floats, ints, bools and strings)."""
@@ -103,9 +98,7 @@ class BieSolution:
         out["estimates"] = {k: float(v) for k, v in self.estimates.items()}
         out.update(wall_nodes=self.wall_nodes, wavenumbers=self.wavenumbers,
                    refine=self.discrete.res.refine)
-        return {k: (float(v) if isinstance(v, (float, np.floating)) else
-                    int(v) if isinstance(v, (int, np.integer)) and not isinstance(v, bool) else v)
-                for k, v in out.items()}
+        return plain(out)
 
     # ------------------------------------------------------------------ traction
     @functools.cached_property

@@ -30,7 +30,7 @@ from numba import njit
 
 from harmonic.legendre import gauss_nodes
 
-from .bessel import ive0, ive1
+from .bessel import _i_series, ive0, ive1
 from .tube import K_SMALL, bessel_differences, delta_scaled, source_coefficients
 
 
@@ -244,25 +244,13 @@ def pressure_factors(k: np.ndarray, n_small: int, rho: np.ndarray, z: np.ndarray
             kk = k[q]
             sn = _phase(kk * z[i], shift)[1]
             if q < n_small:
-                T[i, col + 1] = 2.0 * kk * _i0_series(kk * rho[i]) * sn
+                T[i, col + 1] = 2.0 * kk * _i_series(kk * rho[i], 0) * sn
                 col += 4
             else:
                 if kk * (1.0 - rho[i]) <= CUTOFF:
                     T[i, col + 1] = 2.0 * kk * i0t[q, i] * math.exp(-kk * (1.0 - rho[i])) * sn
                 col += 2
     return T
-
-
-@njit(cache=True, error_model="numpy")
-def _i0_series(x: float) -> float:
-    """``I0(x)`` for ``0 <= x <= 2`` by its power series."""
-    q = 0.25 * x * x
-    t = 1.0
-    s = 1.0
-    for n in range(1, 30):
-        t *= q / (n * n)
-        s += t
-    return s
 
 
 @dataclass(frozen=True)

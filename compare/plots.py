@@ -49,15 +49,17 @@ def deformation(path: str, alpha: float = 0.6, forces: Sequence[float] = (0.0,),
             rho, z = s.deformed_surface(thp, e, warn=False)
             ind = s.validity(e)
             ax.plot(z, side * rho, lw=1.4,
-                    label=f"eps={e:g} (eps d^-5/2={ind['eps_delta_m52']:.2g})")
+                    label=rf"$\varepsilon = {e:g}$ ($\varepsilon\delta^{{-5/2}} = {ind['eps_delta_m52']:.2g}$)")
         ax.set_aspect("equal")
-        ax.set_title(f"alpha={alpha:g}, f={f:g}, V={num(s.V)}")
-        ax.set_xlabel("z")
-        ax.set_ylabel("rho")
+        ax.set_title(rf"$\alpha = {alpha:g}$, $f = {f:g}$, $V = {num(s.V)}$", fontsize=10)
+        ax.set_xlabel(r"$z$ (flow to the right)")
+        ax.set_ylabel(r"$\rho$")
         ax.axhline(1, color="0.5", lw=2)
         ax.axhline(-1, color="0.5", lw=2)
         ax.set_ylim(-1.05, 1.05)
         ax.legend(fontsize=7, loc="lower right")
+    fig.suptitle(r"deformed elastic sphere $\alpha + \varepsilon u_r^{(0)}$ (Fig 2.5), "
+                 r"$\delta = 1 - \alpha$ the gap", fontsize=9)
     _save(fig, path)
 
 
@@ -87,13 +89,13 @@ def streamlines(path: str, alpha: float = 0.6, forces: Sequence[float] = SEED_ST
                               vmin=-vmax, vmax=vmax, shading="gouraud")
         ax.set_aspect("equal")
         ax.set_title(f"f = {f:g}, V = {num(s.V)}", fontsize=9)
-        ax.set_ylabel("rho")
+        ax.set_ylabel(r"$\rho$")
         ax.axhline(1, color="0.5", lw=2)
         ax.axhline(-1, color="0.5", lw=2)
-    axes[-1, 0].set_xlabel("z")
-    fig.colorbar(m, ax=axes[:, 0], shrink=0.6, label="solid shear stress sigma_rtheta (mu V0/rho0)")
+    axes[-1, 0].set_xlabel(r"$z$")
+    fig.colorbar(m, ax=axes[:, 0], shrink=0.6, label=r"solid shear stress $\sigma_{r\theta}$ ($\mu V_0/\rho_0$)")
     fig.suptitle(f"streamlines ({'leading order' if order == 0 else 'first-order correction'}, {frame} frame), "
-                 f"alpha = {alpha:g}", fontsize=10)
+                 rf"$\alpha = {alpha:g}$", fontsize=10)
     _save(fig, path)
 
 
@@ -105,9 +107,9 @@ def phase(path: str, alphas: Sequence[float] | None = None, eps: float = 0.1, to
     fstar = np.array([_solve(a, 0.0, tol).critical_force() for a in alphas])
     fig, ax = plt.subplots(figsize=(6.4, 4.8))
     lo, hi = 1.15 * min(fstar.min(), -120.0), 150.0
-    ax.fill_between(alphas, fstar, hi, color="tab:red", alpha=0.12, label="u_r(alpha,0) > 0 (right bullet)")
-    ax.fill_between(alphas, lo, fstar, color="tab:blue", alpha=0.12, label="u_r(alpha,0) < 0 (left bullet)")
-    ax.plot(alphas, fstar, "g-", lw=2, label="f*(alpha)")
+    ax.fill_between(alphas, fstar, hi, color="tab:red", alpha=0.12, label=r"$u_r(\alpha, 0) > 0$ (right bullet)")
+    ax.fill_between(alphas, lo, fstar, color="tab:blue", alpha=0.12, label=r"$u_r(\alpha, 0) < 0$ (left bullet)")
+    ax.plot(alphas, fstar, "g-", lw=2, label=r"critical force $f^*(\alpha)$")
     th = np.linspace(0, np.pi, 181)
     ax.set_ylim(lo, hi)
     for i, (a, f) in enumerate(insets):
@@ -122,15 +124,15 @@ def phase(path: str, alphas: Sequence[float] | None = None, eps: float = 0.1, to
         sub.set_aspect("equal")
         sub.set_xticks([])
         sub.set_yticks([])
-        sub.text(0.5, -0.04, f"f = {f:g}", transform=sub.transAxes, ha="center", va="top", fontsize=7)
+        sub.text(0.5, 1.03, f"$f = {f:g}$", transform=sub.transAxes, ha="center", va="bottom", fontsize=7)
         ax.annotate("", xy=(a, f), xytext=(x0 + 0.1, 0.66), textcoords="axes fraction",
                     arrowprops={"arrowstyle": "-", "color": "r", "lw": 0.5})
-    ax.set_xlabel("alpha (sphere radius / tube radius)")
-    ax.set_ylabel("body force f (mu V0/rho0^2)")
+    ax.set_xlabel(r"$\alpha$ (sphere radius / tube radius)")
+    ax.set_ylabel(r"body force $f$ ($\mu V_0/\rho_0^2$)")
     ax.set_ylim(lo, hi)
     ax.legend(fontsize=8, loc="lower right")
-    ax.set_title(f"phase diagram of the critical force (Fig 2.9); insets: shapes at eps = {eps:g}", fontsize=10,
-                 pad=8)
+    ax.set_title(rf"phase diagram of the critical force (Fig 2.9); insets: shapes at $\alpha = 0.6$, "
+                 rf"$\varepsilon = {eps:g}$", fontsize=10, pad=8)
     _save(fig, path)
 
 
@@ -150,10 +152,10 @@ def stress(path: str, alpha: float = 0.6, forces: Sequence[float] = SEED_FORCES,
         for sign in (1, -1):
             m = ax.pcolormesh(Rr * np.cos(Tt), sign * Rr * np.sin(Tt), sign * st, cmap="RdBu_r",
                               vmin=-vmax, vmax=vmax, shading="gouraud")
-        fig.colorbar(m, ax=ax, shrink=0.8, label="sigma_rtheta (mu V0/rho0)")
+        fig.colorbar(m, ax=ax, shrink=0.8, label=r"$\sigma_{r\theta}$ ($\mu V_0/\rho_0$)")
         ax.set_aspect("equal")
-        ax.set_xlabel("z")
-        ax.set_ylabel("rho")
+        ax.set_xlabel(r"$z$")
+        ax.set_ylabel(r"$\rho$")
         ax.set_title(f"f = {f:g}, V = {num(s.V)}", fontsize=9)
     ax = fig.add_subplot(1, len(forces) + 1, 1)
     fs = np.linspace(min(forces) - 20, max(forces) + 20, 25)
@@ -168,10 +170,10 @@ def stress(path: str, alpha: float = 0.6, forces: Sequence[float] = SEED_FORCES,
     ax.fill_between(Vs, mins, maxs, color="0.8")
     ax.plot(Vs, maxs, "r-", label="largest")
     ax.plot(Vs, mins, "b-", label="smallest")
-    ax.set_xlabel("V")
-    ax.set_ylabel("sigma_rtheta in the upper half (mu V0/rho0)")
+    ax.set_xlabel(r"particle velocity $V/V_0$")
+    ax.set_ylabel(r"$\sigma_{r\theta}$ in the upper half ($\mu V_0/\rho_0$)")
     ax.legend(fontsize=8)
-    ax.set_title(f"alpha = {alpha:g}, D/K = {base.V_hat:.3f}; f from {fs[0]:g} to {fs[-1]:g}", fontsize=9)
+    ax.set_title(rf"$\alpha = {alpha:g}$, $D/K = {base.V_hat:.3f}$; $f$ from {fs[0]:g} to {fs[-1]:g}", fontsize=9)
     _save(fig, path)
 
 

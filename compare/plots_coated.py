@@ -29,6 +29,17 @@ def _save(fig, path: str) -> None:
     plt.close(fig)
 
 
+def _plain_log_ticks(ax) -> None:
+    """Log-scale y ticks as plain numbers (0.6, 2, 10), not ``6 x 10^-1``."""
+    from matplotlib.ticker import LogLocator, ScalarFormatter
+
+    fmt = ScalarFormatter()
+    fmt.set_scientific(False)
+    ax.yaxis.set_major_formatter(fmt)
+    ax.yaxis.set_minor_locator(LogLocator(subs=(2.0, 5.0)))
+    ax.yaxis.set_minor_formatter(fmt)
+
+
 def _styles(ax, loc: str = "best") -> None:
     """A second legend: which line style is which solution."""
     from matplotlib.lines import Line2D
@@ -53,19 +64,24 @@ def slip_sweep(path: str, alpha: float = 0.6, alpha0: float = 0.4, darcies: Sequ
         V = [s.V for s in sol]
         U = [s.unbounded for s in sol]
         data[k] = {"D": D, "K": K, "V": V}
-        lab = f"log10 kappa = {np.log10(k):.1f}"
+        lab = rf"$\log_{{10}}\kappa_0 = {np.log10(k):.1f}$"
         axes[0].loglog(slips, D, color=color, label=lab)
         axes[0].loglog(slips, [u.D for u in U], "-.", color=color)
         axes[1].loglog(slips, K, color=color)
         axes[1].loglog(slips, [u.K for u in U], "-.", color=color)
         axes[2].semilogx(slips, V, color=color)
         axes[2].semilogx(slips, [u.V for u in U], "-.", color=color)
-    for ax, name in zip(axes, ("D (log scale)", "K (log scale)", "V")):
-        ax.set_xlabel("gamma (Beavers-Joseph slip)")
+    names = ("wall factor $D$ (log scale)", "wall factor $K$ (log scale)", "particle velocity $V/V_0$")
+    for ax, name in zip(axes, names):
+        ax.set_xlabel(r"$\gamma$ (Beavers-Joseph slip)")
         ax.set_ylabel(name)
+    for ax in axes[:2]:
+        _plain_log_ticks(ax)
     axes[0].legend(fontsize=7)
+    _styles(axes[1])
     _styles(axes[2])
-    fig.suptitle(f"Fig 4.2: coated cell alpha1 = {alpha:g}, alpha0 = {alpha0:g}, nu = 0.25", fontsize=9)
+    fig.suptitle(rf"Fig 4.2: coated cell $\alpha_1 = {alpha:g}$, $\alpha_0 = {alpha0:g}$, force free; "
+                 r"dash-dot: the unbounded first reflection (no wall)", fontsize=9)
     _save(fig, path)
     return data
 
@@ -77,12 +93,12 @@ def pressure_drop(path: str, alpha: float = 0.6, alpha0: float = 0.4, darcies: S
     for k, color in zip(darcies, plt.cm.viridis(np.linspace(0, 0.9, len(darcies)))):
         sol = [_solve(alpha, alpha0, k, g) for g in slips]
         ax.semilogx([s.particle.gamma_tilde for s in sol], [s.dP_extra for s in sol], color=color,
-                    label=f"log10 kappa = {np.log10(k):.1f}")
+                    label=rf"$\log_{{10}}\kappa_0 = {np.log10(k):.1f}$")
     ax.axhline(0, color="0.6", lw=0.8)
-    ax.set_xlabel("gamma_tilde = gamma / sqrt(kappa0) (effective slip per tube radius)")
-    ax.set_ylabel("extra pressure drop dP+ (mu V0/rho0)")
+    ax.set_xlabel(r"$\tilde\gamma = \gamma/\sqrt{\kappa_0}$ (effective slip, tube radius)")
+    ax.set_ylabel(r"extra pressure drop $\Delta P^+$ ($\mu V_0/\rho_0$)")
     ax.legend(fontsize=7)
-    ax.set_title(f"Fig 4.5a: coated cell alpha1 = {alpha:g}, alpha0 = {alpha0:g}; gamma from "
+    ax.set_title(rf"Fig 4.5a: coated cell $\alpha_1 = {alpha:g}$, $\alpha_0 = {alpha0:g}$; $\gamma$ from "
                  f"{min(slips):g} to {max(slips):g}", fontsize=9)
     _save(fig, path)
 
@@ -94,14 +110,15 @@ def cell_deformation(path: str, alpha: float = 0.6, alpha0: float = 0.4, darcies
     for k, color in zip(darcies, plt.cm.viridis(np.linspace(0, 0.9, len(darcies)))):
         sol = [_solve(alpha, alpha0, k, g, poisson=poisson) for g in slips]
         ax.semilogx(slips, [s.surface_displacement([0.0], which="inner")[0] for s in sol], color=color,
-                    label=f"log10 kappa = {np.log10(k):.1f}")
+                    label=rf"$\log_{{10}}\kappa_0 = {np.log10(k):.1f}$")
         ax.semilogx(slips, [s.unbounded.surface_displacement([0.0], which="inner")[0] for s in sol], "-.",
                     color=color)
-    ax.set_xlabel("gamma (Beavers-Joseph slip)")
-    ax.set_ylabel("cell front displacement u_r(alpha0, 0) (eps rho0)")
+    ax.set_xlabel(r"$\gamma$ (Beavers-Joseph slip)")
+    ax.set_ylabel(r"cell front displacement $u_r(\alpha_0, 0)$ ($\varepsilon\rho_0$)")
     ax.legend(fontsize=7, loc="lower right")
     _styles(ax, "upper left")
-    ax.set_title(f"Fig 4.9a: coated cell alpha1 = {alpha:g}, alpha0 = {alpha0:g}, nu = {poisson:g}", fontsize=9)
+    ax.set_title(rf"Fig 4.9a: coated cell $\alpha_1 = {alpha:g}$, $\alpha_0 = {alpha0:g}$, "
+                 rf"$\nu = {poisson:g}$", fontsize=9)
     _save(fig, path)
 
 
@@ -149,9 +166,9 @@ def shapes(path: str, alpha: float = 0.6, alpha0: float = 0.4, darcy: float = 10
             rho_u, z_u = d.deformed_surface(th, e, which)
             ax.plot(z_u, rho_u, "b-.", z_u, -rho_u, "b-.", lw=1)
         ax.set_aspect("equal")
-        ax.set_title(f"eps = {e:g}", fontsize=9)
-        ax.set_xlabel("z (flow to the right)")
-        ax.set_ylabel("rho")
+        ax.set_title(rf"$\varepsilon = {e:g}$", fontsize=9)
+        ax.set_xlabel(r"$z$ (flow to the right; tube radius 1)")
+        ax.set_ylabel(r"$\rho$")
         ax.axhline(1, color="0.5", lw=2)
         ax.axhline(-1, color="0.5", lw=2)
     axes[0, 0].legend(handles=[Line2D([], [], color="k", label="undeformed"),
@@ -159,6 +176,7 @@ def shapes(path: str, alpha: float = 0.6, alpha0: float = 0.4, darcy: float = 10
                                Line2D([], [], color="b", ls="-.", label="unbounded (first reflection)"),
                                Line2D([], [], color="0.5", lw=2, label="tube wall")],
                       fontsize=7, loc="lower left")
-    fig.suptitle(f"Fig 4.7: coating (outer) and cell (inner) surfaces, alpha1 = {alpha:g}, alpha0 = {alpha0:g}, "
-                 f"kappa0 = {darcy:.3g}, gamma = {slip:g}, nu = {poisson:g}", fontsize=9)
+    fig.suptitle(rf"Fig 4.7: coating (outer) and cell (inner) surfaces, $\alpha_1 = {alpha:g}$, "
+                 rf"$\alpha_0 = {alpha0:g}$, $\kappa_0 = {darcy:.3g}$, $\gamma = {slip:g}$, $\nu = {poisson:g}$",
+                 fontsize=9)
     _save(fig, path)

@@ -8,11 +8,14 @@ checks of the tabulated constants: ``docs/references.md``.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import NamedTuple
 
 import numpy as np
 
+from harmonic import faxen
 from harmonic.exceptions import ParameterError
+from harmonic.particle import Factors
 
 #: Small-alpha coefficients: ``1/K = 1 - FAXEN_C1 alpha + FAXEN_C3 alpha**3 - ...``.
 FAXEN_C1 = 2.1044431
@@ -92,15 +95,11 @@ def faxen_small_alpha(alpha: float | np.ndarray) -> WallFactors:
     return WallFactors(_out(K, scalar), _out(K * V, scalar), _out(V, scalar))
 
 
-class SmallAlpha(NamedTuple):
-    """The small-alpha series of a rigid sphere (:func:`small_alpha_series`)."""
+@dataclass(kw_only=True)
+class SmallAlpha(Factors):
+    """The small-alpha series of a rigid sphere (:func:`small_alpha_series`): the fields of
+    :class:`harmonic.particle.Factors` and its ``error_bound``."""
 
-    K: float
-    D: float
-    V: float
-    V_hat: float
-    V_tilde: float
-    dP_extra: float
     error_bound: float
 
 
@@ -139,9 +138,9 @@ def small_alpha_series(alpha: float, force: float = 0.0) -> SmallAlpha:
     K = 1.0 / (1.0 - FAXEN_C1 * a + FAXEN_C3 * a**3)
     mean = 1.0 - 2.0 * a**2 / 3.0
     D = K * mean
-    v_tilde = 2.0 * a**2 * f / (9.0 * K)
+    V, v_hat, v_tilde = faxen.velocity(D, K, a, f)
     dP = 8.0 * a**5 - 8.0 / 3.0 * a**3 * f * mean
-    return SmallAlpha(K, D, mean + v_tilde, mean, v_tilde, dP, small_alpha_error_bound(a))
+    return SmallAlpha(K=K, D=D, V=V, V_hat=v_hat, V_tilde=v_tilde, dP_extra=dP, error_bound=small_alpha_error_bound(a))
 
 
 def small_alpha_error_bound(alpha: float) -> float:

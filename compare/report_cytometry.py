@@ -84,7 +84,7 @@ def _figure(path: Path, table, extra: dict | None) -> None:
     fig, ax = plt.subplots(1, 2, figsize=(13, 5.4))
     ana_E = np.unique(extra["ana"]["emodulus_kPa"])[::2] * 1e3 if extra else np.array([1.0, 2.0, 3.0, 5.0, 12.0]) * 1e3
     for E, line in zip(ana_E, isoelastics(table, ana_E)):
-        ax[0].plot(line[:, 0] * 1e12, line[:, 1], "-", lw=1.2, label=f"tubeflow E = {E / 1e3:.3g} kPa")
+        ax[0].plot(line[:, 0] * 1e12, line[:, 1], "-", lw=1.2, label=f"tubeflow $E$ = {E / 1e3:.3g} kPa")
     if extra:
         ana = extra["ana"]
         for E in ana_E:
@@ -104,9 +104,9 @@ def _figure(path: Path, table, extra: dict | None) -> None:
         big = np.abs(fem["departure"]) > 0.01
         ax[1].scatter(fem["area_um"][s & ~big], fem["deform"][s & ~big], s=2, c="tab:blue")
         ax[1].scatter(fem["area_um"][s & big], fem["deform"][s & big], s=2, c="tab:orange")
-        handles += [Line2D([], [], ls="", marker="o", color="tab:blue", label="linear E within 1 % of FEM"),
-                    Line2D([], [], ls="", marker="o", color="tab:orange", label="departs by > 1 %")]
-        title = "Linear theory vs LE-2D-FEM-19 (cylinder-centreline $V_0$, D >= 0.005)"
+        handles += [Line2D([], [], ls="", marker="o", color="tab:blue", label="linear-theory $E$ within 1 % of FEM"),
+                    Line2D([], [], ls="", marker="o", color="tab:orange", label="departs by more than 1 %")]
+        title = r"Linear theory vs LE-2D-FEM-19 (cylinder-centreline $V_0$, deformation $\geq$ 0.005)"
     else:
         ax[1].text(0.5, 0.5, "dclab not installed: no LE-2D-FEM-19 map", ha="center", transform=ax[1].transAxes)
         title = "Small-strain indicators of the table"
@@ -114,8 +114,9 @@ def _figure(path: Path, table, extra: dict | None) -> None:
     ind = np.maximum(*table.indicators.values())
     shades = {0.3: "k", 1.0: "0.35", 3.0: "0.65"}
     ax[1].contour(A, D, ind, levels=list(shades), colors=list(shades.values()), linewidths=1.5)
-    handles += [Line2D([], [], color=c, lw=1.5, label=f"indicator = {v:g}") for v, c in shades.items()]
-    ax[1].set(xlabel=r"convex area $A$ ($\mu$m$^2$)", ylabel="deformation", xlim=(0, 300), ylim=(0, 0.2),
+    handles += [Line2D([], [], color=c, lw=1.5, label=f"small-strain indicator = {v:g}") for v, c in shades.items()]
+    ax[1].set(xlabel=r"convex area $A$ ($\mu$m$^2$)", ylabel=r"deformation $1 - 2\sqrt{\pi A}/P$", xlim=(0, 300),
+              ylim=(0, 0.2),
               title=title + "\nindicator: max((2.34) $\\epsilon\\delta^{-5/2}$, (2.37) $\\epsilon\\alpha$)")
     ax[1].legend(handles=handles, fontsize=8, loc="upper left")
     fig.tight_layout()

@@ -37,14 +37,16 @@ def figures(folder: Path, rows, quick: bool, coated=None, fronts=None) -> list[s
     m = aa < 0.6
     ax.semilogy(aa[m], ref.haberman_sayre_K(aa[m]), "g--", label="K Haberman-Sayre")
     ax.semilogy(aa[aa < 0.6], ref.bohlin_K(aa[aa < 0.6]), "r:", label="K Bohlin")
-    ax.set_ylabel("wall factors K, D")
-    ax.set_title("rigid sphere on the axis, f = 0 (Fig 2.2): mor and bie against the references", fontsize=9)
+    ax.set_ylabel("wall factors $K$, $D$")
+    ax.set_title("rigid sphere on the axis, $f = 0$ (Fig 2.2): mor and bie against the references", fontsize=9)
     ax.legend(fontsize=7)
-    bx.semilogy(a, [abs(r["K"] / r["K_bb"] - 1) for r in rows], "ko-", label="|K/K_BB - 1|")
-    bx.semilogy(a, [abs(r["D"] / r["D_bb"] - 1) for r in rows], "bs-", label="|D/D_BB - 1|")
+    bx.semilogy(a, [abs(r["K"] / r["K_bb"] - 1) for r in rows], "ko-",
+                label=r"$|K/K_{BB} - 1|$ (mor vs Bungay-Brenner)")
+    bx.semilogy(a, [abs(r["D"] / r["D_bb"] - 1) for r in rows], "bs-", label=r"$|D/D_{BB} - 1|$")
     if rows and "mor_bie" in rows[0]:
-        bx.semilogy(a, [max(r["mor_bie"], 1e-16) for r in rows], "m^-", label="mor vs bie")
-    bx.set_xlabel("alpha (sphere radius / tube radius)")
+        bx.semilogy(a, [max(r["mor_bie"], 1e-16) for r in rows], "m^-",
+                    label=r"mor vs bie: max $|X_{mor}/X_{bie} - 1|$, $X = K, D, V$")
+    bx.set_xlabel(r"$\alpha$ (sphere radius / tube radius)")
     bx.set_ylabel("relative difference")
     bx.legend(fontsize=7)
     fig.savefig(folder / "K_D_vs_alpha.png", dpi=120, bbox_inches="tight")
@@ -52,13 +54,13 @@ def figures(folder: Path, rows, quick: bool, coated=None, fronts=None) -> list[s
     names.append("K_D_vs_alpha.png")
 
     fig, ax = plt.subplots(figsize=(6.4, 4.4))
-    ax.plot(a, [r["V"] for r in rows], "ko-", label="V (mor, f = 0)")
-    ax.plot(a, [r["V_f10"] for r in rows], "bs-", label="V (mor, f = 10)")
-    ax.plot(aa, ref.murata_velocity(aa), "g--", label="Murata (unbounded, j = 1)")
-    ax.plot(aa[aa > 0.5], bb.V[aa > 0.5], "r:", label="Bungay-Brenner")
-    ax.set_xlabel("alpha (sphere radius / tube radius)")
-    ax.set_ylabel("particle velocity V (V0)")
-    ax.set_title("rigid sphere, free (f = 0) and under a body force f = 10 (Fig 2.3a)", fontsize=9)
+    ax.plot(a, [r["V"] for r in rows], "ko-", label="$V$ (mor, $f = 0$)")
+    ax.plot(a, [r["V_f10"] for r in rows], "bs-", label="$V$ (mor, $f = 10$)")
+    ax.plot(aa, ref.murata_velocity(aa), "g--", label="Murata (unbounded, $j = 1$), $f = 0$")
+    ax.plot(aa[aa > 0.5], bb.V[aa > 0.5], "r:", label="Bungay-Brenner, $f = 0$")
+    ax.set_xlabel(r"$\alpha$ (sphere radius / tube radius)")
+    ax.set_ylabel("particle velocity $V/V_0$")
+    ax.set_title("rigid sphere, free ($f = 0$) and under a body force $f = 10$ (Fig 2.3a)", fontsize=9)
     ax.legend(fontsize=8)
     fig.savefig(folder / "V_vs_alpha.png", dpi=120, bbox_inches="tight")
     plt.close(fig)
@@ -70,13 +72,13 @@ def figures(folder: Path, rows, quick: bool, coated=None, fronts=None) -> list[s
     fig, ax = plt.subplots(figsize=(6.4, 4.4))
     eK = np.abs(s.K - np.cumsum(c[:, 1])) / s.K
     eD = np.abs(s.D - np.cumsum(c[:, 0])) / s.D
-    ax.semilogy(j, eK, "k-", lw=2.5, alpha=0.45, label="K")
-    ax.semilogy(j, eD, "b--", lw=1, label="D")
+    ax.semilogy(j, eK, "k-", lw=2.5, alpha=0.45, label="$K$")
+    ax.semilogy(j, eD, "b--", lw=1, label="$D$")
     ax.semilogy(j[::40], eK[0] * s.reflection_rate ** ((j[::40] - 1) / 2) / 3, "r.", ms=5,
                 label=f"measured rate {s.reflection_rate:.4f} per odd reflection (slope)")
-    ax.set_xlabel("reflection j")
-    ax.set_ylabel("|partial sum - limit| / limit")
-    ax.set_title(f"Fig A.1: the reflections converge, rigid sphere alpha = 0.6, f = 0\n"
+    ax.set_xlabel("reflection $j$")
+    ax.set_ylabel("|partial sum $-$ limit| / limit")
+    ax.set_title(f"Fig A.1: the reflections converge, rigid sphere $\\alpha = 0.6$, $f = 0$, tol = 1e-10\n"
                  f"(K and D at the same rate: their curves lie on top of each other, max ratio "
                  f"{float(np.max(np.maximum(eK, eD)[:-1] / np.minimum(eK, eD)[:-1])):.2f})", fontsize=9)
     ax.legend(fontsize=8)
@@ -90,12 +92,13 @@ def figures(folder: Path, rows, quick: bool, coated=None, fronts=None) -> list[s
     J = np.array([[solve(0.6, alpha0=0.4, darcy=k, slip=g, tol=1e-5).reflections for g in gs] for k in ks])
     fig, ax = plt.subplots(figsize=(6.0, 4.6))
     cs = ax.pcolormesh(gs, ks, J, shading="auto", cmap="viridis")
-    fig.colorbar(cs, ax=ax, label="reflections j (tail rule)")
+    fig.colorbar(cs, ax=ax, label="reflections $j$ (tail rule)")
     ax.set_xscale("log")
     ax.set_yscale("log")
-    ax.set_xlabel("gamma (Beavers-Joseph slip)")
-    ax.set_ylabel("kappa0 (Darcy number)")
-    ax.set_title("Fig A.3: reflections needed for 1e-5, coated cell alpha1 = 0.6, alpha0 = 0.4", fontsize=9)
+    ax.set_xlabel(r"$\gamma$ (Beavers-Joseph slip)")
+    ax.set_ylabel(r"$\kappa_0$ (Darcy number on the tube radius)")
+    ax.set_title(r"Fig A.3: reflections needed for tol = 1e-5, coated cell $\alpha_1 = 0.6$, $\alpha_0 = 0.4$",
+                 fontsize=9)
     fig.savefig(folder / "reflections_coated.png", dpi=120, bbox_inches="tight")
     plt.close(fig)
     names.append("reflections_coated.png")

@@ -174,11 +174,13 @@ def _run_auto(scene: Scene, allow_unconverged: bool, t0: float) -> dict[str, Any
 def _small_alpha(scene: Scene, t0: float) -> dict[str, Any]:
     """The rigid sphere from the small-alpha series (:func:`compare.references.small_alpha_series`):
     every result with the series' error bound (body force or prescribed velocity included)."""
+    from harmonic import faxen
+
     from . import references as ref
 
     a = scene.alpha
     s0 = ref.small_alpha_series(a, 0.0)
-    f = scene.force if scene.velocity is None else 9.0 * s0.K * (scene.velocity - s0.V_hat) / (2.0 * a**2)
+    f = scene.force if scene.velocity is None else faxen.body_force(s0.D, s0.K, a, scene.velocity)
     s = ref.small_alpha_series(a, f)
     out: dict[str, Any] = {
         "method": "small-alpha", "alpha": a, "force": f, "tol": scene.tol,

@@ -129,7 +129,7 @@ def figure(path: str, data: dict) -> None:
     import matplotlib.pyplot as plt
 
     n = len(data)
-    fig, axes = plt.subplots(1, n, figsize=(5.2 * n, 4.2), squeeze=False)
+    fig, axes = plt.subplots(1, n, figsize=(5.2 * n, 4.4), squeeze=False, constrained_layout=True)
     marks = {"mor": "o-", "bie": "s-", "lubrication": "^", "small-alpha series": "v", "mor (batched, per point)": "d--"}
     for ax, (scene, res) in zip(axes[0], data.items()):
         for method, pts in res.items():
@@ -142,11 +142,24 @@ def figure(path: str, data: dict) -> None:
             pe = [p for p in pts if p["pareto"]]
             ax.loglog([p["time_s"] for p in pe], [p["error"] for p in pe], "k.", ms=3,
                       label="on the front" if method == "mor" else None)
-        ax.set_xlabel("warm wall time (s)")
-        ax.set_ylabel("achieved relative error of K, D")
-        ax.set_title(scene, fontsize=9)
+        ax.set_xlabel("warm wall time per solve (s, median)")
+        ax.set_ylabel(r"achieved error max $|K/K_{ref} - 1|$, $|D/D_{ref} - 1|$")
+        ax.set_title(_title(scene), fontsize=9)
         ax.grid(True, which="both", alpha=0.2)
         ax.legend(fontsize=7)
+    fig.suptitle("speed-accuracy trade: each point one tolerance (mor 1e-2 .. 1e-12, bie 1e-3 .. 1e-10); "
+                 "the reference is mor at tol = 1e-13", fontsize=9)
     fig.savefig(path, dpi=120, bbox_inches="tight")
     plt.close(fig)
     _ = math
+
+
+def _title(scene: str) -> str:
+    """A scene's name with its parameters as symbols ("rigid alpha=0.6" -> rigid sphere, alpha = 0.6)."""
+    kw = SCENES.get(scene)
+    if kw is None:
+        return scene
+    if "darcy" not in kw:
+        return rf"rigid sphere, $\alpha = {kw['alpha']:g}$, $f = 0$"
+    return (rf"coated cell, $\alpha_1 = {kw['alpha']:g}$, $\alpha_0 = {kw['alpha0']:g}$, "
+            rf"$\kappa_0 = 10^{{{math.log10(kw['darcy']):.1f}}}$, $\gamma = {kw['slip']:g}$")

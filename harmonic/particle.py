@@ -31,8 +31,10 @@ Every result has the interface of :class:`Solution` (the attributes both routes 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
-from typing import Any, Protocol, runtime_checkable
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
 
 from . import validate
 from .exceptions import ParameterError
@@ -44,8 +46,20 @@ def _alpha(value: object, what: str = "alpha") -> float:
     return validate.interval(what, value, 0.0, 1.0)
 
 
+class _Round:
+    """A sphere of radius ``alpha``: shape, aspect and volume of :class:`Sphere` and :class:`CoatedCell`."""
+
+    alpha: float
+    shape = "sphere"
+    aspect = 1.0
+
+    @property
+    def volume(self) -> float:
+        return 4.0 / 3.0 * math.pi * self.alpha**3
+
+
 @dataclass(frozen=True)
-class Sphere:
+class Sphere(_Round):
     """A rigid (at leading order: elastic) sphere of radius ``alpha`` (tube radius 1), Chapter 2."""
 
     alpha: float
@@ -53,13 +67,7 @@ class Sphere:
     def __post_init__(self) -> None:
         object.__setattr__(self, "alpha", _alpha(self.alpha))
 
-    shape = "sphere"
     coated = False
-    aspect = 1.0
-
-    @property
-    def volume(self) -> float:
-        return 4.0 / 3.0 * math.pi * self.alpha**3
 
     def response(self):
         """The particle's per-degree response (:class:`harmonic.response.RigidSphere`)."""
@@ -69,7 +77,7 @@ class Sphere:
 
 
 @dataclass(frozen=True)
-class CoatedCell:
+class CoatedCell(_Round):
     """A hydrogel-coated cell (Chapter 4): outer radius ``alpha``, impermeable core ``alpha0``
     in ``[0, alpha)`` (0: the poroelastic particle), Darcy number ``darcy = kappa_0 / rho_0**2
     >= 0``, Beavers-Joseph slip ``slip = gamma`` in ``[0, inf]`` (inf, the default: no slip;
@@ -100,13 +108,7 @@ class CoatedCell:
         nu = 0.25 if self.poisson is None else self.poisson
         set_(self, "poisson", validate.interval("poisson", nu, 0.0, 0.5, lo_open=False, hi_open=False))
 
-    shape = "sphere"
     coated = True
-    aspect = 1.0
-
-    @property
-    def volume(self) -> float:
-        return 4.0 / 3.0 * math.pi * self.alpha**3
 
     @property
     def gamma_tilde(self) -> float:
@@ -230,9 +232,25 @@ def describe(alpha: object, *, alpha0: float | None = None, darcy: float | None 
     return CoatedCell(alpha, 0.0 if alpha0 is None else alpha0, darcy, slip, poisson)
 
 
-@runtime_checkable
-class Solution(Protocol):
-    """The interface every route's result has (``mor``, ``bie``; rigid, coated, any shape).
+@dataclass(kw_only=True)
+class Factors:
+    """What every result on the axis gives (keyword-only fields): the wall factors ``K, D`` (2.45),
+    the velocity ``V`` and its parts ``V_hat = D/K``, ``V_tilde`` (2.46)-(2.47) and the extra
+    pressure drop ``dP_extra`` (4.5); the base of :class:`Solution` and of the references'
+    records (``compare.references.SmallAlpha``)."""
+
+    K: float
+    D: float
+    V: float
+    V_hat: float
+    V_tilde: float
+    dP_extra: float
+
+
+@dataclass(kw_only=True)
+class Solution(Factors):
+    """The interface every route's result has (``mor``, ``bie``; rigid, coated, any shape): the
+    base of every route's result class, which declares the shared fields once (keyword-only).
 
     Attributes
     ----------
@@ -270,23 +288,18 @@ class Solution(Protocol):
     alpha: float
     force: float
     tol: float
-    K: float
-    D: float
-    V: float
-    dP_extra: float
     converged: bool
     error_estimate: float
-    estimates: dict
     elapsed_s: float
+    estimates: dict[str, float] = field(default_factory=dict)
 
-    @property
-    def particle(self) -> Particle: ...
 
-    def traction(self, theta: Any) -> Any: ...
-
-    def surface_displacement(self, theta: Any, which: str = "outer") -> Any: ...
-
-    def to_dict(self) -> dict: ...
+def plain(values: dict) -> dict:
+    """``values`` JSON-ready: numpy (and Python) floats as ``float``, integers as ``int``, the rest
+    (bools, strings, None, dicts) as they are -- every route's ``to_dict``."""
+    return {k: (float(v) if isinstance(v, (float, np.floating)) else
+                int(v) if isinstance(v, (int, np.integer)) and not isinstance(v, bool) else v)
+            for k, v in values.items()}
 
 
 class SurfaceTraction(tuple):

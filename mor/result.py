@@ -15,7 +15,7 @@ from harmonic.coating import CoatedSphere
 from harmonic.elastic import ElasticSphere, check_validity, critical_force, solve_elastic
 from harmonic.exceptions import ParameterError
 from harmonic.modes import Modes
-from harmonic.particle import CoatedCell, Sphere, SurfaceTraction
+from harmonic.particle import CoatedCell, Solution, Sphere, SurfaceTraction, plain
 from harmonic.poroelastic import CoatingDeformation, solve_coating
 from harmonic.threads import solver_scope
 from harmonic.validity import indicators as validity_indicators_full
@@ -53,7 +53,7 @@ class Reflections:
 
 
 @dataclass
-class MorSolution:
+class MorSolution(Solution):
     """Leading-order solution of a rigid sphere on the tube axis by the method of reflections.
 
     Attributes
@@ -92,28 +92,17 @@ class MorSolution:
     :attr:`traction_error_estimate`, :meth:`tractions`, :meth:`traction`.
     """
 
-    alpha: float
-    force: float
-    tol: float
-    K: float
-    D: float
-    V: float
-    V_hat: float
-    V_tilde: float
-    dP_extra: float
-    converged: bool
-    error_estimate: float
+    # alpha, force, tol, K, D, V, V_hat, V_tilde, dP_extra, converged, error_estimate, elapsed_s,
+    # estimates: the fields of harmonic.particle.Solution
     modes: int
     strategy: str
-    elapsed_s: float
     modal: ModalSolution | None = field(repr=False)
     reflection_rule: str = "tail"
     max_reflections: int = 200_000
     allow_unconverged: bool = False
-    method: str = "mor"
+    method: str = field(default="mor", kw_only=True)
     _loop: Reflections | None = field(default=None, repr=False)
     poisson: float = 0.25
-    estimates: dict[str, float] = field(default_factory=dict)
     description: Sphere | CoatedCell | None = field(default=None, repr=False)
     #: coated particles: range and physical bounds (:mod:`harmonic.coating_validity`)
     model_validity: object = field(default=None, repr=False)
@@ -147,9 +136,7 @@ class MorSolution:
             p = self.particle
             out.update(alpha0=p.alpha0, darcy=p.darcy, slip=p.slip, poisson=p.poisson,
                        gamma_tilde=p.gamma_tilde, cell_pressure=self.cell_pressure)
-        return {k: (float(v) if isinstance(v, (float, np.floating)) else
-                    int(v) if isinstance(v, (int, np.integer)) and not isinstance(v, bool) else v)
-                for k, v in out.items()}
+        return plain(out)
 
     # ------------------------------------------------------------ reflections
     @functools.cached_property
