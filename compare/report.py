@@ -18,7 +18,7 @@ against the references of :mod:`compare.references`; measures the speed-accuracy
 
 Parts: :mod:`compare.report_rows` (the tables), :mod:`compare.report_checks` (the
 cross-checks), :mod:`compare.report_figures`, :mod:`compare.report_markdown`,
-:mod:`compare.report_cytometry` (the cytometry section).
+:mod:`compare.report_cytometry` (the cytometry section; the sections are :data:`SECTIONS`).
 
 The exit status is 1 when a cross-check fails (so the job doubles as a validation run),
 2 for bad input or an unwritable folder (nothing half-written: the folder is assembled in a
@@ -47,7 +47,13 @@ from .report_figures import figures as draw
 from .report_markdown import MARKER, markdown
 from .report_rows import FULL_ALPHAS, QUICK_ALPHAS, coated_rows, rigid_rows, unbounded_rows, warm_up
 
-__all__ = ["Check", "MARKER", "main_job"]
+__all__ = ["Check", "MARKER", "SECTIONS", "main_job"]
+
+#: The sections after the tube tables, in order: each ``section(folder, quick, progress) ->
+#: (checks, markdown lines)`` computes its part, writes its own figures and JSON into ``folder``
+#: and returns its cross-checks (:class:`Check`) and its lines of report.md.  A new chapter
+#: (e.g. the fsi section) adds its function here.
+SECTIONS = (report_cytometry.section,)
 
 
 def _extras(quick: bool, progress: bool):
@@ -112,8 +118,11 @@ def main_job(out: str = "tubeflow-report", quick: bool = False, progress: bool =
         stab = stability.summary(recs) if recs else None
         checks = check_all(rows, coated, unbounded, fronts, stab)
         figures = draw(tmp, rows, quick, coated=coated, fronts=fronts)
-        cyto_checks, cyto_lines = report_cytometry.section(tmp, quick, progress)
-        checks += cyto_checks
+        lines: list[str] = []
+        for section in SECTIONS:
+            sec_checks, sec_lines = section(tmp, quick, progress)
+            checks += sec_checks
+            lines += sec_lines
         elapsed = time.perf_counter() - t0
         payload = {"warm_up_s": warm_s, "rows": rows, "coated": coated, "unbounded": unbounded,
                    "speed_accuracy": fronts,
@@ -123,7 +132,7 @@ def main_job(out: str = "tubeflow-report", quick: bool = False, progress: bool =
                                "python": platform.python_version()}}
         (tmp / "results.json").write_text(json.dumps(_sanitize(payload), indent=1, allow_nan=False))
         (tmp / "report.md").write_text(markdown(rows, checks, figures, elapsed, quick, coated, unbounded,
-                                                fronts, stab, warm_s=warm_s, sections=cyto_lines))
+                                                fronts, stab, warm_s=warm_s, sections=lines))
         if target.exists():
             old = Path(tempfile.mkdtemp(prefix=".tubeflow-old-", dir=parent))
             os.replace(target, old / "report")

@@ -157,7 +157,7 @@ def test_help_says_each_default_once_and_the_ranges(capsys):
     text = " ".join(out.split())
     assert "(default: " not in text
     for needle in ("default inf = no slip", "|beta| < 1 - alpha", "in [0, 0.5] (default 0.25)",
-                   "azimuth around the axis", "force free in this model (no --force or --velocity)",
+                   "azimuth phi around the axis", "force free in this model (no --force or --velocity)",
                    "wall treatment (default green)", "needs --eps"):
         assert needle in text, needle
     assert text.count("(default 0.25)") == 1
