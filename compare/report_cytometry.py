@@ -106,7 +106,7 @@ def _figure(path: Path, table, extra: dict | None) -> None:
         ax[1].scatter(fem["area_um"][s & big], fem["deform"][s & big], s=2, c="tab:orange")
         handles += [Line2D([], [], ls="", marker="o", color="tab:blue", label="linear-theory $E$ within 1 % of FEM"),
                     Line2D([], [], ls="", marker="o", color="tab:orange", label="departs by more than 1 %")]
-        title = r"Linear theory vs LE-2D-FEM-19 (cylinder-centreline $V_0$, deformation $\geq$ 0.005)"
+        title = "Linear theory vs LE-2D-FEM-19\n" + r"(cylinder-centreline $V_0$, deformation $\geq$ 0.005)"
     else:
         ax[1].text(0.5, 0.5, "dclab not installed: no LE-2D-FEM-19 map", ha="center", transform=ax[1].transAxes)
         title = "Small-strain indicators of the table"

@@ -13,19 +13,43 @@ from .report_rows import FIG42_DARCY, FIG42_DARCY_QUICK
 
 
 def figures(folder: Path, rows, quick: bool, coated=None, fronts=None) -> list[str]:
+    """Draw every figure of the main job into ``folder``; return their file names in order."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from mor import solve
-
     from . import plots, plots_coated, tradeoff
 
-    names = []
     a = np.array([r["alpha"] for r in rows])
     aa = np.linspace(0.01, 0.995, 300)
     bb = ref.bungay_brenner(aa)
+    _wall_factors(plt, folder / "K_D_vs_alpha.png", rows, a, aa, bb)
+    _velocity(plt, folder / "V_vs_alpha.png", rows, a, aa, bb)
+    _reflections(plt, folder / "reflections.png")
+    _reflections_coated(plt, folder / "reflections_coated.png", quick)
+    names = ["K_D_vs_alpha.png", "V_vs_alpha.png", "reflections.png", "reflections_coated.png"]
+    slips = np.logspace(-2, 2, 9 if quick else 25)
+    plots_coated.slip_sweep(str(folder / "coated_D_K_V.png"), slips=slips,
+                            darcies=FIG42_DARCY_QUICK if quick else FIG42_DARCY)
+    names.append("coated_D_K_V.png")
+    plots_coated.pressure_drop(str(folder / "coated_dP.png"), slips=slips,
+                               darcies=FIG42_DARCY_QUICK if quick else FIG42_DARCY)
+    names.append("coated_dP.png")
+    plots_coated.shapes(str(folder / "coated_shapes.png"))
+    names.append("coated_shapes.png")
+    plots.deformation(str(folder / "deformation.png"), 0.6, (0.0, 10.0), (0.08, 0.2, 0.4))
+    names.append("deformation.png")
+    plots.phase(str(folder / "phase.png"), alphas=np.linspace(0.25, 0.9, 8 if quick else 27))
+    names.append("phase.png")
+    if fronts:
+        tradeoff.figure(str(folder / "speed_accuracy.png"), fronts)
+        names.append("speed_accuracy.png")
+    return names
+
+
+def _wall_factors(plt, path: Path, rows, a, aa, bb) -> None:
+    """K, D against alpha with the references, and the relative differences (Fig 2.2)."""
     fig, (ax, bx) = plt.subplots(2, 1, figsize=(6.4, 7), sharex=True, gridspec_kw={"height_ratios": [2, 1]})
     ax.semilogy(a, [r["K"] for r in rows], "ko", label="K (mor)")
     ax.semilogy(a, [r["D"] for r in rows], "bs", label="D (mor)")
@@ -49,10 +73,13 @@ def figures(folder: Path, rows, quick: bool, coated=None, fronts=None) -> list[s
     bx.set_xlabel(r"$\alpha$ (sphere radius / tube radius)")
     bx.set_ylabel("relative difference")
     bx.legend(fontsize=7)
-    fig.savefig(folder / "K_D_vs_alpha.png", dpi=120, bbox_inches="tight")
+    fig.savefig(path, dpi=120, bbox_inches="tight")
     plt.close(fig)
-    names.append("K_D_vs_alpha.png")
 
+
+
+def _velocity(plt, path: Path, rows, a, aa, bb) -> None:
+    """V against alpha, free and under f = 10, with the references (Fig 2.3a)."""
     fig, ax = plt.subplots(figsize=(6.4, 4.4))
     ax.plot(a, [r["V"] for r in rows], "ko-", label="$V$ (mor, $f = 0$)")
     ax.plot(a, [r["V_f10"] for r in rows], "bs-", label="$V$ (mor, $f = 10$)")
@@ -62,9 +89,14 @@ def figures(folder: Path, rows, quick: bool, coated=None, fronts=None) -> list[s
     ax.set_ylabel("particle velocity $V/V_0$")
     ax.set_title("rigid sphere, free ($f = 0$) and under a body force $f = 10$ (Fig 2.3a)", fontsize=9)
     ax.legend(fontsize=8)
-    fig.savefig(folder / "V_vs_alpha.png", dpi=120, bbox_inches="tight")
+    fig.savefig(path, dpi=120, bbox_inches="tight")
     plt.close(fig)
-    names.append("V_vs_alpha.png")
+
+
+
+def _reflections(plt, path: Path) -> None:
+    """The reflection series' convergence for K and D, rigid sphere (Fig A.1)."""
+    from mor import solve
 
     s = solve(0.6, 0.0, tol=1e-10)
     c = s.contributions
@@ -82,11 +114,15 @@ def figures(folder: Path, rows, quick: bool, coated=None, fronts=None) -> list[s
                  f"(K and D at the same rate: their curves lie on top of each other, max ratio "
                  f"{float(np.max(np.maximum(eK, eD)[:-1] / np.minimum(eK, eD)[:-1])):.2f})", fontsize=9)
     ax.legend(fontsize=8)
-    fig.savefig(folder / "reflections.png", dpi=120, bbox_inches="tight")
+    fig.savefig(path, dpi=120, bbox_inches="tight")
     plt.close(fig)
-    names.append("reflections.png")
 
-    # Fig A.3: reflections needed for 1e-5 over (kappa0, gamma), alpha0 = 0.4, alpha1 = 0.6
+
+
+def _reflections_coated(plt, path: Path, quick: bool) -> None:
+    """Reflections needed for 1e-5 over (kappa0, gamma), coated cell (Fig A.3)."""
+    from mor import solve
+
     ks = np.logspace(-3.5, -1.5, 5 if quick else 9)
     gs = np.logspace(-2, 2, 5 if quick else 9)
     J = np.array([[solve(0.6, alpha0=0.4, darcy=k, slip=g, tol=1e-5).reflections for g in gs] for k in ks])
@@ -99,24 +135,5 @@ def figures(folder: Path, rows, quick: bool, coated=None, fronts=None) -> list[s
     ax.set_ylabel(r"$\kappa_0$ (Darcy number on the tube radius)")
     ax.set_title(r"Fig A.3: reflections needed for tol = 1e-5, coated cell $\alpha_1 = 0.6$, $\alpha_0 = 0.4$",
                  fontsize=9)
-    fig.savefig(folder / "reflections_coated.png", dpi=120, bbox_inches="tight")
+    fig.savefig(path, dpi=120, bbox_inches="tight")
     plt.close(fig)
-    names.append("reflections_coated.png")
-
-    slips = np.logspace(-2, 2, 9 if quick else 25)
-    plots_coated.slip_sweep(str(folder / "coated_D_K_V.png"), slips=slips,
-                            darcies=FIG42_DARCY_QUICK if quick else FIG42_DARCY)
-    names.append("coated_D_K_V.png")
-    plots_coated.pressure_drop(str(folder / "coated_dP.png"), slips=slips,
-                               darcies=FIG42_DARCY_QUICK if quick else FIG42_DARCY)
-    names.append("coated_dP.png")
-    plots_coated.shapes(str(folder / "coated_shapes.png"))
-    names.append("coated_shapes.png")
-    plots.deformation(str(folder / "deformation.png"), 0.6, (0.0, 10.0), (0.08, 0.2, 0.4))
-    names.append("deformation.png")
-    plots.phase(str(folder / "phase.png"), alphas=np.linspace(0.25, 0.9, 8 if quick else 27))
-    names.append("phase.png")
-    if fronts:
-        tradeoff.figure(str(folder / "speed_accuracy.png"), fronts)
-        names.append("speed_accuracy.png")
-    return names
