@@ -165,31 +165,10 @@ def section(folder: Path, quick: bool = False, progress: bool = True) -> tuple[l
     payload = {"table": meta, "elapsed_s": table.elapsed_s,
                "round_trip": {k: v for k, v in rt.items() if k != "pts"}}
     if extra:
-        ana, cyl, fem = extra["ana"], extra["ana_cyl"], extra["fem"]
-        checks += [Check("cytometry: LE-2D-ana-18 deformation (square-peak V0)", ana["max_abs"] <= 5e-3,
-                         ana["max_abs"], 5e-3, f"{ana['points']} points, median {ana['median']:+.1e}"),
-                   Check("cytometry: round trip through dclab's interpolation", extra["dclab_round_trip_max"] <= 5e-3,
-                         extra["dclab_round_trip_max"], 5e-3, "get_emodulus(lut_data=our table)")]
-        c = fem["confusion"]
-        lines += [f"LE-2D-ana-18 (Mietke): deformation at the same (area, E) agrees within "
-                  f"{100 * ana['max_abs']:.2f} % (median {100 * ana['median']:+.3f} %) with the square duct's "
-                  f"peak speed as V0; with the equivalent cylinder's 2Q/(pi R^2) it is "
-                  f"{100 * cyl['median']:+.2f} % higher everywhere -- the definition: D ~ V0^2 and "
-                  f"(u_max / (2Q/pi R^2))^2 = {ch.record()['peak_ratio'] ** 2:.4f}.",
-                  f"dclab's get_emodulus on our table reproduces E within {100 * extra['dclab_round_trip_max']:.2f} %.",
-                  f"LE-2D-FEM-19 (finite elements; its simulated points follow the cylinder-centreline V0, "
-                  f"D >= 0.005): the linear E departs by more than 1 % at {fem['beyond_1pc']} of "
-                  f"{fem['fem_points']} points; flagged by an indicator > 0.3: {c['departs_flagged']} of those, "
-                  f"not flagged {c['departs_not_flagged']}; within 1 % but flagged {c['agrees_flagged']}.", "",
-                  "| indicator max((2.34), (2.37)) | points | median abs departure | beyond 1 % |",
-                  "|---|---|---|---|"]
-        lines += [f"| {b['indicator'][0]:g} - {b['indicator'][1]:g} | {b['points']} | "
-                  f"{100 * b['median_abs_departure']:.2f} % | {100 * b['fraction_beyond_1pc']:.0f} % |"
-                  for b in fem["bands"]]
-        payload["ana18"] = {k: v for k, v in ana.items() if not isinstance(v, np.ndarray)}
-        payload["ana18_cylinder"] = {k: v for k, v in cyl.items() if not isinstance(v, np.ndarray)}
-        payload["fem19"] = {k: v for k, v in fem.items() if not isinstance(v, np.ndarray)}
-        payload["dclab_round_trip_max"] = extra["dclab_round_trip_max"]
+        more_checks, more_lines, more_payload = _comparisons(extra, ch)
+        checks += more_checks
+        lines += more_lines
+        payload.update(more_payload)
     elif quick:
         lines.append("Quick run: the comparisons with dclab's LE-2D-ana-18 and LE-2D-FEM-19 run in the full job.")
     else:
@@ -198,3 +177,39 @@ def section(folder: Path, quick: bool = False, progress: bool = True) -> tuple[l
     lines += ["", f"![{FIGURE}]({FIGURE})", ""]
     (folder / "cytometry.json").write_text(json.dumps(_sanitize(payload), indent=1, allow_nan=False))
     return checks, lines
+
+
+def _comparisons(extra: dict, ch) -> tuple[list, list[str], dict]:
+    """The checks, report lines and JSON of the comparisons with dclab's LE-2D-ana-18 and
+    LE-2D-FEM-19 (and dclab's own interpolation of our table)."""
+    from .report_checks import Check
+
+    checks: list = []
+    lines: list[str] = []
+    payload: dict = {}
+    ana, cyl, fem = extra["ana"], extra["ana_cyl"], extra["fem"]
+    checks += [Check("cytometry: LE-2D-ana-18 deformation (square-peak V0)", ana["max_abs"] <= 5e-3,
+                     ana["max_abs"], 5e-3, f"{ana['points']} points, median {ana['median']:+.1e}"),
+               Check("cytometry: round trip through dclab's interpolation", extra["dclab_round_trip_max"] <= 5e-3,
+                     extra["dclab_round_trip_max"], 5e-3, "get_emodulus(lut_data=our table)")]
+    c = fem["confusion"]
+    lines += [f"LE-2D-ana-18 (Mietke): deformation at the same (area, E) agrees within "
+              f"{100 * ana['max_abs']:.2f} % (median {100 * ana['median']:+.3f} %) with the square duct's "
+              f"peak speed as V0; with the equivalent cylinder's 2Q/(pi R^2) it is "
+              f"{100 * cyl['median']:+.2f} % higher everywhere -- the definition: D ~ V0^2 and "
+              f"(u_max / (2Q/pi R^2))^2 = {ch.record()['peak_ratio'] ** 2:.4f}.",
+              f"dclab's get_emodulus on our table reproduces E within {100 * extra['dclab_round_trip_max']:.2f} %.",
+              f"LE-2D-FEM-19 (finite elements; its simulated points follow the cylinder-centreline V0, "
+              f"D >= 0.005): the linear E departs by more than 1 % at {fem['beyond_1pc']} of "
+              f"{fem['fem_points']} points; flagged by an indicator > 0.3: {c['departs_flagged']} of those, "
+              f"not flagged {c['departs_not_flagged']}; within 1 % but flagged {c['agrees_flagged']}.", "",
+              "| indicator max((2.34), (2.37)) | points | median abs departure | beyond 1 % |",
+              "|---|---|---|---|"]
+    lines += [f"| {b['indicator'][0]:g} - {b['indicator'][1]:g} | {b['points']} | "
+              f"{100 * b['median_abs_departure']:.2f} % | {100 * b['fraction_beyond_1pc']:.0f} % |"
+              for b in fem["bands"]]
+    payload["ana18"] = {k: v for k, v in ana.items() if not isinstance(v, np.ndarray)}
+    payload["ana18_cylinder"] = {k: v for k, v in cyl.items() if not isinstance(v, np.ndarray)}
+    payload["fem19"] = {k: v for k, v in fem.items() if not isinstance(v, np.ndarray)}
+    payload["dclab_round_trip_max"] = extra["dclab_round_trip_max"]
+    return checks, lines, payload
