@@ -86,24 +86,23 @@ def _rigid(rows) -> list[str]:
 def _coated(coated, quick: bool) -> list[str]:
     from .report_rows import FIG42_DARCY, FIG42_SLIP
 
-    lines = []
-    lines += ["", "## Coated cells (Fig 4.2 grid, a poroelastic particle, other geometries)", "",
-              "Tolerance 1e-10 (mor and bie). The grid: alpha1 = 0.6, alpha0 = 0.4, kappa0 in "
-              + ", ".join(f"{k:.3g}" for k in FIG42_DARCY) + ", gamma in "
-              + ", ".join(f"{g:g}" for g in FIG42_SLIP) + (" (quick: a subset)" if quick else "")
-              + "; then a poroelastic particle (alpha0 = 0) and other radii. Columns: alpha1, alpha0 the "
-              "coating and cell radii; kappa0 the Darcy number; gamma the Beavers-Joseph slip; gamma~ = "
-              "gamma/sqrt(kappa0) the effective slip; K, D, V, dP+ as above (mor); p_c the cell pressure "
-              "(4.75); est. the routes' estimates; mor vs bie their largest relative difference; K, V "
-              "unbounded the first reflection alone (Chapter 3 in tube units, (4.118)); j=1 vs unbounded "
-              "the relative difference between mor's first reflection and that closed form (they must "
-              "agree); sqrt(kappa0)/min(h, gap) the Darcy length over the smaller of the coating "
-              "thickness and the gap to the wall (>= 1: outside the model, docs/coating_validity.md); "
-              "valid whether each route's result is inside the model's range.", "",
-              "| alpha1 | alpha0 | kappa0 | gamma | gamma~ | K | D | V | dP+ | p_c | est. mor | est. bie "
-              "| mor vs bie | K unbounded | V unbounded | j=1 vs unbounded | t mor (ms) | t bie (ms) "
-              "| sqrt(kappa0)/min(h, gap) | valid mor/bie/unb. |",
-              "|" + "---|" * 20]
+    lines = ["", "## Coated cells (Fig 4.2 grid, a poroelastic particle, other geometries)", "",
+             "Tolerance 1e-10 (mor and bie). The grid: alpha1 = 0.6, alpha0 = 0.4, kappa0 in "
+             + ", ".join(f"{k:.3g}" for k in FIG42_DARCY) + ", gamma in "
+             + ", ".join(f"{g:g}" for g in FIG42_SLIP) + (" (quick: a subset)" if quick else "")
+             + "; then a poroelastic particle (alpha0 = 0) and other radii. Columns: alpha1, alpha0 the "
+             "coating and cell radii; kappa0 the Darcy number; gamma the Beavers-Joseph slip; gamma~ = "
+             "gamma/sqrt(kappa0) the effective slip; K, D, V, dP+ as above (mor); p_c the cell pressure "
+             "(4.75); est. the routes' estimates; mor vs bie their largest relative difference; K, V "
+             "unbounded the first reflection alone (Chapter 3 in tube units, (4.118)); j=1 vs unbounded "
+             "the relative difference between mor's first reflection and that closed form (they must "
+             "agree); sqrt(kappa0)/min(h, gap) the Darcy length over the smaller of the coating "
+             "thickness and the gap to the wall (>= 1: outside the model, docs/coating_validity.md); "
+             "valid whether each route's result is inside the model's range.", "",
+             "| alpha1 | alpha0 | kappa0 | gamma | gamma~ | K | D | V | dP+ | p_c | est. mor | est. bie "
+             "| mor vs bie | K unbounded | V unbounded | j=1 vs unbounded | t mor (ms) | t bie (ms) "
+             "| sqrt(kappa0)/min(h, gap) | valid mor/bie/unb. |",
+             "|" + "---|" * 20]
     for r in coated:
         lines.append(
             f"| {r['alpha1']:g} | {r['alpha0']:g} | {r['darcy']:.3g} | {r['slip']:g} | {r['gamma_tilde']:.3g} | "
@@ -116,15 +115,14 @@ def _coated(coated, quick: bool) -> list[str]:
 
 
 def _unbounded(unbounded) -> list[str]:
-    lines = []
-    lines += ["", "## Unbounded flows (Chapter 3, particle units)", "",
-              "The framework against its closed forms, to 1e-12 (absolute). Columns: alpha0 the cell "
-              "radius, kappa0 the Darcy number and gamma the slip on the particle radius; Omega_y shear "
-              "the rotation in the shear flow v = x e_z, and (3.88) its closed form -1/2; V and Omega_y in "
-              "the Poiseuille flow of a tube of radius R0 = 4 particle radii with the particle off the "
-              "axis by beta = 1, against their closed forms (3.111), (3.112).", "",
-              "| alpha0 | kappa0 | gamma | Omega_y shear | (3.88) | V Poiseuille | (3.111) | "
-              "Omega_y Poiseuille | (3.112) |", "|---|---|---|---|---|---|---|---|---|"]
+    lines = ["", "## Unbounded flows (Chapter 3, particle units)", "",
+             "The framework against its closed forms, to 1e-12 (absolute). Columns: alpha0 the cell "
+             "radius, kappa0 the Darcy number and gamma the slip on the particle radius; Omega_y shear "
+             "the rotation in the shear flow v = x e_z, and (3.88) its closed form -1/2; V and Omega_y in "
+             "the Poiseuille flow of a tube of radius R0 = 4 particle radii with the particle off the "
+             "axis by beta = 1, against their closed forms (3.111), (3.112).", "",
+             "| alpha0 | kappa0 | gamma | Omega_y shear | (3.88) | V Poiseuille | (3.111) | "
+             "Omega_y Poiseuille | (3.112) |", "|---|---|---|---|---|---|---|---|---|"]
     for r in unbounded:
         lines.append(f"| {r['alpha0']:g} | {r['darcy']:g} | {r['slip']:g} | {r['rotation_shear']:.15f} | "
                      f"{r['rotation_shear_3_88']:.15f} | {r['V_poiseuille']:.15f} | {r['V_3_111']:.15f} | "
@@ -133,12 +131,11 @@ def _unbounded(unbounded) -> list[str]:
 
 
 def _fronts(fronts) -> list[str]:
-    lines = []
-    lines += ["", "## Speed-accuracy trade", "",
-              "Each method over a ladder of tolerances (or resolutions): the achieved relative error of K "
-              "and D against mor at tol 1e-13 (cross-checked by bie), the method's own estimate, and the "
-              "warm wall time (median of repeats after a first call). On the front: no other run of any "
-              "method is both faster and more accurate.", ""]
+    lines = ["", "## Speed-accuracy trade", "",
+             "Each method over a ladder of tolerances (or resolutions): the achieved relative error of K "
+             "and D against mor at tol 1e-13 (cross-checked by bie), the method's own estimate, and the "
+             "warm wall time (median of repeats after a first call). On the front: no other run of any "
+             "method is both faster and more accurate.", ""]
     for scene, res in fronts.items():
         refp = next((p for m, p in res.items() if m.startswith("_")), None)
         prec = f" (the reference's own precision: {refp[0]['error']:.1e})" if refp else ""
@@ -155,16 +152,15 @@ def _fronts(fronts) -> list[str]:
 
 
 def _stability(stab, quick: bool) -> list[str]:
-    lines = []
-    lines += ["## Stability at the extremes", "",
-              "Every method that applies, at tol 1e-8, over alpha in {1e-3, 1e-2, 0.9, 0.99, 0.995} and "
-              "f in {-1e3, 0, 1e3} (rigid); alpha0 in {0, 1e-3, alpha/2, 0.999 alpha}, kappa0 in {1e-10, "
-              "1e-6, 1e-3, 0.1}, gamma in {0, 1e-6, 1, 1e6, inf}, nu in {0, 0.25, 0.4999, 0.5} (coated)"
-              + (" (quick: a subset)" if quick else "") + ". Columns: runs and ok (a result within tol); "
-              "clear errors: the TubeflowErrors that name their regime, by kind; bugs: any other failure; "
-              "where it stops: the parameters at which the method gives up.", "",
-              "| method | runs | ok | clear errors (regime) | bugs | stops being usable at |",
-              "|---|---|---|---|---|---|"]
+    lines = ["## Stability at the extremes", "",
+             "Every method that applies, at tol 1e-8, over alpha in {1e-3, 1e-2, 0.9, 0.99, 0.995} and "
+             "f in {-1e3, 0, 1e3} (rigid); alpha0 in {0, 1e-3, alpha/2, 0.999 alpha}, kappa0 in {1e-10, "
+             "1e-6, 1e-3, 0.1}, gamma in {0, 1e-6, 1, 1e6, inf}, nu in {0, 0.25, 0.4999, 0.5} (coated)"
+             + (" (quick: a subset)" if quick else "") + ". Columns: runs and ok (a result within tol); "
+             "clear errors: the TubeflowErrors that name their regime, by kind; bugs: any other failure; "
+             "where it stops: the parameters at which the method gives up.", "",
+             "| method | runs | ok | clear errors (regime) | bugs | stops being usable at |",
+             "|---|---|---|---|---|---|"]
     for method in ("mor", "bie", "unbounded"):
         st = stab[method]
         errs = ", ".join(f"{k}: {v}" for k, v in st["clear_errors"].items()) or "none"
@@ -184,11 +180,10 @@ def _stability(stab, quick: bool) -> list[str]:
 
 
 def _checks(checks) -> list[str]:
-    lines = []
-    lines += ["", "## Cross-checks", "",
-              "Each check passes when its value is at most its tolerance (relative differences unless the "
-              "detail says otherwise; counts for the extremes).", "",
-              "| check | value | tolerance | | detail |", "|---|---|---|---|---|"]
+    lines = ["", "## Cross-checks", "",
+             "Each check passes when its value is at most its tolerance (relative differences unless the "
+             "detail says otherwise; counts for the extremes).", "",
+             "| check | value | tolerance | | detail |", "|---|---|---|---|---|"]
     for c in checks:
         verdict = "ok" if c.passed else "**FAIL**"
         lines.append(f"| {c.name} | {c.value:.2e} | {c.tolerance:.2e} | {verdict} | {c.detail} |")
