@@ -37,6 +37,13 @@ def markdown(rows, checks, figures, elapsed: float, quick: bool, coated=(), unbo
     return "\n".join(lines) + "\n"
 
 
+def _load() -> str:
+    """The machine's load while the report is written (times stretch with it)."""
+    if not hasattr(os, "getloadavg"):
+        return ""
+    return f", load average {os.getloadavg()[0]:.1f}"
+
+
 def _header(checks, elapsed: float, quick: bool, warm_s: float | None) -> list[str]:
     """The verdict, the machine, the units and methods, and the rigid table's heading."""
     ok = all(c.passed for c in checks)
@@ -47,7 +54,7 @@ def _header(checks, elapsed: float, quick: bool, warm_s: float | None) -> list[s
         "",
         f"{'PASS' if ok else 'FAIL'}: {sum(c.passed for c in checks)}/{len(checks)} cross-checks within "
         f"tolerance; {'quick' if quick else 'full'} run in {elapsed:.1f} s on {platform.machine()} "
-        f"({os.cpu_count()} cores), Python {platform.python_version()}.{warm}",
+        f"({os.cpu_count()} cores{_load()}), Python {platform.python_version()}.{warm}",
         "",
         "Units: tube radius, centre-line speed V0 of the Poiseuille flow, mu = 1 (stresses and dP+ on "
         "mu V0/rho0, body force on mu V0/rho0^2). Methods: mor = method of reflections (exact modal wall "
