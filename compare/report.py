@@ -92,6 +92,45 @@ def _is_report(folder: Path) -> bool:
         return False
 
 
+def _one_thread():
+    """One thread for every BLAS / OpenMP pool during the main job, a whole process of small dense
+    solves: on this 2-core machine at load ~4 the --quick job took 202 s wall and 135 s CPU with
+    the default pools, 24 s and 23 s with one thread.  Libraries loaded later (scipy's own
+    OpenBLAS is loaded on first use) read the environment, the loaded ones are limited now."""
+    import scipy.linalg  # noqa: F401  (its OpenBLAS, so that the limit below reaches it)
+    from threadpoolctl import threadpool_limits
+
+    for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+        os.environ.setdefault(var, "1")
+    return threadpool_limits(limits=1)
+
+
+def _assemble(tmp: Path, quick: bool, progress: bool, t0: float) -> list[Check]:
+    """Compute every part of the report and write it into the folder ``tmp``; return the checks."""
+    warm_s = warm_up()
+    rows = rigid_rows(QUICK_ALPHAS if quick else FULL_ALPHAS, progress)
+    coated, unbounded, fronts, recs = _extras(quick, progress)
+    stab = stability.summary(recs) if recs else None
+    checks = check_all(rows, coated, unbounded, fronts, stab)
+    figures = draw(tmp, rows, quick, coated=coated, fronts=fronts)
+    lines: list[str] = []
+    for section in SECTIONS:
+        sec_checks, sec_lines = section(tmp, quick, progress)
+        checks += sec_checks
+        lines += sec_lines
+    elapsed = time.perf_counter() - t0
+    payload = {"warm_up_s": warm_s, "rows": rows, "coated": coated, "unbounded": unbounded,
+               "speed_accuracy": fronts,
+               "stability": {"summary": stab, "records": recs},
+               "checks": [asdict(c) for c in checks], "elapsed_s": elapsed,
+               "machine": {"cpu_count": os.cpu_count(), "machine": platform.machine(),
+                           "python": platform.python_version()}}
+    (tmp / "results.json").write_text(json.dumps(_sanitize(payload), indent=1, allow_nan=False))
+    (tmp / "report.md").write_text(markdown(rows, checks, figures, elapsed, quick, coated, unbounded,
+                                            fronts, stab, warm_s=warm_s, sections=lines))
+    return checks
+
+
 def main_job(out: str = "tubeflow-report", quick: bool = False, progress: bool = True) -> int:
     """Run the report; 0 if every cross-check passes, 1 otherwise.
 
@@ -112,27 +151,8 @@ def main_job(out: str = "tubeflow-report", quick: bool = False, progress: bool =
     os.chmod(tmp, 0o777 & ~umask)
     old = None
     try:
-        warm_s = warm_up()
-        rows = rigid_rows(QUICK_ALPHAS if quick else FULL_ALPHAS, progress)
-        coated, unbounded, fronts, recs = _extras(quick, progress)
-        stab = stability.summary(recs) if recs else None
-        checks = check_all(rows, coated, unbounded, fronts, stab)
-        figures = draw(tmp, rows, quick, coated=coated, fronts=fronts)
-        lines: list[str] = []
-        for section in SECTIONS:
-            sec_checks, sec_lines = section(tmp, quick, progress)
-            checks += sec_checks
-            lines += sec_lines
-        elapsed = time.perf_counter() - t0
-        payload = {"warm_up_s": warm_s, "rows": rows, "coated": coated, "unbounded": unbounded,
-                   "speed_accuracy": fronts,
-                   "stability": {"summary": stab, "records": recs},
-                   "checks": [asdict(c) for c in checks], "elapsed_s": elapsed,
-                   "machine": {"cpu_count": os.cpu_count(), "machine": platform.machine(),
-                               "python": platform.python_version()}}
-        (tmp / "results.json").write_text(json.dumps(_sanitize(payload), indent=1, allow_nan=False))
-        (tmp / "report.md").write_text(markdown(rows, checks, figures, elapsed, quick, coated, unbounded,
-                                                fronts, stab, warm_s=warm_s, sections=lines))
+        with _one_thread():
+            checks = _assemble(tmp, quick, progress, t0)
         if target.exists():
             old = Path(tempfile.mkdtemp(prefix=".tubeflow-old-", dir=parent))
             os.replace(target, old / "report")
