@@ -4,7 +4,10 @@ The mirrored curve is ``x(t) = z(t)`` even and ``y(t) = rho(t)`` odd in ``t``, s
 samples at ``t_k = k pi / N`` (``k = 0..N``) the interpolants are a cosine series (DCT-I of
 ``z``) and a sine series (DST-I of the interior ``rho``); every integrand is even (or, for
 the volume, odd with its sine series integrated exactly), so the half-period trapezoid rule
-is the full-period one: spectrally accurate.
+is the full-period one: spectrally accurate.  The integrals of the body of revolution
+(volume, its centroid, surface area) have odd integrands; their sine series is integrated term
+by term.  :func:`revolution` is the one implementation of these integrals: the contour features
+and :class:`harmonic.curve.GeneratingCurve` both call it.
 """
 
 from __future__ import annotations
@@ -52,28 +55,58 @@ def _trapezoid(f: np.ndarray) -> np.ndarray:
     return 2 * np.pi / N * (f.sum(-1) - 0.5 * (f[..., 0] + f[..., -1]))
 
 
+def _half_period(f: np.ndarray) -> np.ndarray:
+    """``int_0^pi f dt`` of an odd periodic integrand from its samples: its sine series
+    integrated term by term (``int_0^pi sin(j t) dt = 2/j`` for odd ``j``, 0 for even)."""
+    N = f.shape[-1] - 1
+    j = np.arange(N + 1)
+    odd = (j % 2) == 1
+    return (_sin_coeffs(f)[..., odd] * (2.0 / j[odd])).sum(-1)
+
+
+def _derivatives(z: np.ndarray, rho: np.ndarray):
+    """``(z', z'', rho', rho'')`` in ``t`` at the samples, from the trigonometric interpolants."""
+    j = np.arange(z.shape[-1], dtype=float)
+    A, B = _cos_coeffs(z), _sin_coeffs(rho)
+    return _sin_eval(-j * A), _cos_eval(-(j**2) * A), _cos_eval(j * B), _sin_eval(-(j**2) * B)
+
+
+def revolution(z: np.ndarray, rho: np.ndarray, derivatives=None) -> dict[str, np.ndarray]:
+    """Integrals of smooth generating curves from samples at ``t_k = k pi / N`` (batch ``(..., N+1)``).
+
+    Signed by the direction of travel (positive for a curve from the front pole, larger ``z``,
+    to the back): ``volume = -pi int_0^pi rho^2 z' dt``, its axial ``centroid`` (volume
+    moment over volume), ``surface`` area ``2 pi int rho |x'| dt``, the ``length`` of the
+    generating curve; of the meridian section (the curve and its mirror image, the closed
+    contour a camera sees): signed ``area`` ``1/2 oint (z rho' - rho z')``, the moments
+    ``m10 = oint z^2 rho' / 2``, ``m20 = oint z^3 rho' / 3``, ``m02 = -oint rho^3 z' / 3``.
+    """
+    zp, _, rp, _ = _derivatives(z, rho) if derivatives is None else derivatives
+    speed = np.hypot(zp, rp)
+    volume = -np.pi * _half_period(rho**2 * zp)
+    return {"volume": volume, "centroid": -np.pi * _half_period(rho**2 * z * zp) / volume,
+            "surface": 2 * np.pi * _half_period(rho * speed), "length": 0.5 * _trapezoid(speed),
+            "area": 0.5 * _trapezoid(z * rp - rho * zp), "m10": _trapezoid(0.5 * z**2 * rp),
+            "m20": _trapezoid(z**3 / 3.0 * rp), "m02": -_trapezoid(rho**3 / 3.0 * zp)}
+
+
 def _spectral(z: np.ndarray, rho: np.ndarray):
     """Integrals, extents and convexity of smooth generating curves (equispaced samples)."""
     N = z.shape[-1] - 1
     j = np.arange(N + 1, dtype=float)
     A, B = _cos_coeffs(z), _sin_coeffs(rho)
-    zp, zpp = _sin_eval(-j * A), _cos_eval(-(j**2) * A)
-    rp, rpp = _cos_eval(j * B), _sin_eval(-(j**2) * B)
-    a_signed = 0.5 * _trapezoid(z * rp - rho * zp)
-    s = np.sign(a_signed)
-    area = np.abs(a_signed)
-    m10 = s * _trapezoid(0.5 * z**2 * rp)
-    m20 = s * _trapezoid(z**3 / 3.0 * rp)
-    m02 = -s * _trapezoid(rho**3 / 3.0 * zp)
+    der = _derivatives(z, rho)
+    zp, zpp, rp, rpp = der
+    with np.errstate(invalid="ignore", divide="ignore"):  # the volume centroid of a flat curve
+        ints = revolution(z, rho, der)
+    s = np.sign(ints["area"])
+    area = np.abs(ints["area"])
+    m10, m20, m02 = s * ints["m10"], s * ints["m20"], s * ints["m02"]
     cx = m10 / area
     with np.errstate(invalid="ignore"):  # NaN for curves off the axis (check=False)
         inertia = np.sqrt((m20 - m10 * cx) / m02)
-    raw = {"area": area, "perimeter": _trapezoid(np.hypot(zp, rp)), "cx": cx, "inertia": inertia}
-    # V = pi |int_0^pi rho^2 z' dt|: odd integrand, its sine series integrated term by term
-    # (int_0^pi sin(j t) dt = 2/j for odd j)
-    c = _sin_coeffs(rho**2 * zp)
-    odd = (np.arange(N + 1) % 2) == 1
-    volume = np.abs(np.pi * (c[..., odd] * (2.0 / j[odd])).sum(-1))
+    raw = {"area": area, "perimeter": 2.0 * ints["length"], "cx": cx, "inertia": inertia}
+    volume = np.abs(ints["volume"])
     curv = zp * rpp - rp * zpp
     tol = 1e-10 * np.abs(curv).max(axis=-1, keepdims=True)
     convex = np.all(curv >= -tol, axis=-1) | np.all(curv <= tol, axis=-1)

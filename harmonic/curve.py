@@ -37,11 +37,14 @@ import numpy as np
 from numpy.polynomial import legendre as npleg
 
 from . import validate
+from .contour_series import revolution
 from .exceptions import ParameterError
 from .legendre import gauss_nodes
 
 KINDS = ("series", "legendre", "spline")
-_QUAD_PANELS = 128  # composite Gauss-Legendre in t for the integral quantities
+_QUAD_PANELS = 128  # composite Gauss-Legendre in t for the arclength
+_MIN_SAMPLES = 512  # equispaced samples of the integral quantities (a power of 2) ...
+_SPLINE_SAMPLES = 8192  # ... and of a (C^4) spline, whose interpolant converges algebraically
 
 
 @dataclass(frozen=True)
@@ -226,32 +229,40 @@ class GeneratingCurve:
         return t.ravel(), (h[:, None] * w).ravel()
 
     @functools.cached_property
+    def _integrals(self) -> dict[str, float]:
+        """Volume, centroid, surface area and length by :func:`harmonic.contour_series.revolution`
+        (the one implementation, shared with the contour features) on equispaced samples: exact
+        for a series or Legendre curve sampled above its degree, spectral for a smooth one."""
+        if self.kind == "series":
+            n = 4 * (self.data[0].size + self.data[1].size)
+        elif self.kind == "legendre":
+            n = 8 * (self.data[0].size + 1)
+        else:
+            n = _SPLINE_SAMPLES
+        n = max(_MIN_SAMPLES, 1 << max(n - 1, 1).bit_length())
+        rho, z = self.point(np.linspace(0.0, math.pi, n + 1))
+        rho[[0, -1]] = 0.0
+        return {k: float(v) for k, v in revolution(z, rho).items()}
+
+    @property
     def volume(self) -> float:
         """Enclosed volume ``-pi int rho^2 dz``."""
-        t, w = self._quadrature()
-        rho, _ = self.point(t)
-        _, z1 = self.evaluate(t, 1)
-        return float(-math.pi * np.sum(w * rho**2 * z1))
+        return self._integrals["volume"]
 
-    @functools.cached_property
+    @property
     def centroid(self) -> float:
         """Axial position of the centre of volume."""
-        t, w = self._quadrature()
-        rho, z = self.point(t)
-        _, z1 = self.evaluate(t, 1)
-        return float(-math.pi * np.sum(w * rho**2 * z * z1) / self.volume)
+        return self._integrals["centroid"]
 
-    @functools.cached_property
+    @property
     def area(self) -> float:
         """Surface area ``2 pi int rho ds``."""
-        t, w = self._quadrature()
-        return float(2 * math.pi * np.sum(w * self.point(t)[0] * self.speed(t)))
+        return self._integrals["surface"]
 
-    @functools.cached_property
+    @property
     def length(self) -> float:
         """Arclength of the generating curve."""
-        t, w = self._quadrature()
-        return float(np.sum(w * self.speed(t)))
+        return self._integrals["length"]
 
     def arclength(self, t: object) -> np.ndarray:
         """Arclength from ``t = 0``."""
