@@ -43,11 +43,12 @@ from __future__ import annotations
 import contextlib
 import io
 import math
+import time
 
 import numpy as np
 
 from . import axisym, solid
-from .continuation import StepFailure
+from .continuation import Ramp, Step, StepFailure, ramp
 from .mesh import Resolution, tube_mesh
 from .ngs import require
 
@@ -142,12 +143,14 @@ class NewtonModel:
     """Newton in eps on one monolithic NGSolve residual, shared by the fsi finite-element models.
 
     A subclass sets ``a`` (the condensed nonlinear BilinearForm), ``gfu``, ``free``, ``eps``
-    (an ngsolve.Parameter), ``regions`` (per component of ``gfu``: the material it lives on,
-    or None for a number) and ``history``, and defines ``_check_geometry(eps, errs)``
+    (an ngsolve.Parameter), ``regions`` (per component of ``gfu``: the material or boundary
+    it lives on, or None for a number), ``mesh_components`` (the indices of the solid and the
+    fluid mesh displacement) and ``history``, and defines ``_check_geometry(eps, errs)``
     (raising StepFailure "inversion" or "contact").
     """
 
     regions: tuple = ()
+    mesh_components: tuple[int, int] = (2, 4)     # (solid displacement u, fluid mesh displacement a)
 
     # ------------------------------------------------------------------ solving
     def _linear_solve(self, rhs):
@@ -242,14 +245,44 @@ class NewtonModel:
         self.history.append((eps, keep))
         return self, its, errs
 
+    def continue_to(self, eps: float, control: Ramp | None = None, finish=None) -> list[Step]:
+        """The linear eps = 0 problem, then ramp-and-retry to ``eps`` (:func:`fsi.continuation.ramp`;
+        ``finish`` makes the result carried by its ContinuationError).  Returns the steps."""
+        t = time.perf_counter()
+        self.solve_linear()
+        first = Step(0.0, True, 1, [], time.perf_counter() - t)
+        _, steps = ramp(self.attempt, eps, start=0.0, start_state=self, control=control or Ramp(), finish=finish)
+        return [first, *steps]
+
+    def start_from(self, lower: NewtonModel, eps: float, restart) -> list[Step]:
+        """Solve at ``eps`` from a lower-order model on the same mesh: its state interpolated
+        (:meth:`load`), then Newton; ``restart(self)`` (a continuation from eps = 0, returning
+        its steps) when that fails.  Returns the steps taken."""
+        self.load(lower)
+        t = time.perf_counter()
+        try:
+            its, errs = self.newton(eps)
+        except StepFailure:
+            return restart(self)
+        return [Step(eps, True, its, errs, time.perf_counter() - t)]
+
     def load(self, other: NewtonModel) -> None:
-        """Interpolate another model's state (same mesh, lower order) as the initial guess."""
+        """Interpolate another model's state (same mesh, lower order) as the initial guess.
+
+        The fluid mesh moves by ``u + a`` and ``u`` reaches into the first fluid layer with a
+        shape that depends on the order, so ``a`` (component ``mesh_components[1]``) is set to
+        keep the *total* mesh displacement, not copied."""
+        mesh = self.mesh
         for mine, theirs, region in zip(self.gfu.components, other.gfu.components, self.regions):
             if region is None:
                 mine.vec[0] = theirs.vec[0]
             else:
                 # (the Dirichlet data, Poiseuille and zero, are polynomials both orders hold)
-                mine.Set(theirs, definedon=self.mesh.Materials(region))
+                where = mesh.Materials(region) if region in mesh.GetMaterials() else mesh.Boundaries(region)
+                mine.Set(theirs, definedon=where)
+        iu, ia = self.mesh_components
+        mine, theirs = self.gfu.components, other.gfu.components
+        mine[ia].Set(theirs[iu] + theirs[ia] - mine[iu], definedon=mesh.Materials("fluid"))
         self.eps.Set(other.eps.Get())
 
 

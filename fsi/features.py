@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from harmonic import contour
+from harmonic import contour, contour_series
 
 
 def contour_features(z: np.ndarray, rho: np.ndarray) -> dict[str, float]:
@@ -19,3 +19,9 @@ def contour_features(z: np.ndarray, rho: np.ndarray) -> dict[str, float]:
     return {"area": float(f.area), "perimeter": float(f.perimeter), "circularity": float(f.circularity),
             "deformation": float(f.deformation), "taylor": float(f.taylor_deformation),
             "volume": float(f.volume)}
+
+
+def interpolate(z: np.ndarray, rho: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``(z, rho)`` of the contour at reference angles ``t`` in [0, pi]: the cosine/sine series
+    of the equally spaced samples (exact for a series of fewer terms than samples)."""
+    return contour_series.at(np.asarray(z, float), np.asarray(rho, float), np.asarray(t, float))
