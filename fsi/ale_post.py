@@ -204,14 +204,8 @@ def strain_extremes(model: AleModel) -> tuple[float, float]:
     near 0.65 and is linearly unstable below 0.544); the second how well the weakly imposed
     incompressibility (2.23) holds pointwise -- both deteriorate first at the equator, where
     the gap's shear is largest."""
-    mesh, k = model.mesh, model.res.order
-    pts = mesh.MapToAllElements(ngs.IntegrationRule(ngs.TRIG, 2 * k), mesh.Materials("solid"))
-    F = solid.deformation_gradient(axisym.grad(model.gfu.components[2]), model.eps)
-    m = F.m(pts).reshape(-1, 2, 2)
-    hoop = F.h(pts)[:, 0]
-    stretch = min(np.linalg.svd(m, compute_uv=False).min(), hoop.min())
-    J = np.linalg.det(m) * hoop
-    return float(stretch), float(np.abs(J - 1).max())
+    return solid.stretch_extremes(model.mesh, model.gfu.components[2], model.eps, model.res.order,
+                                  model.mesh.Materials("solid"))
 
 
 def volume_change(model: AleModel) -> float:

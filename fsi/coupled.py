@@ -26,16 +26,23 @@ current generating curve is itself a sine/cosine series in ``Theta``,
    residual of the force balance;
 4. the new interface series from the trace (orthogonal projection on the boundary).
 
-The fixed point ``Phi(x) = x`` is found by Anderson mixing (:func:`scipy.optimize.anderson`)
-and continued in ``eps`` by the shared ramp-and-retry (:func:`fsi.continuation.ramp`).
-The estimate is one refinement of every resolution at once (order + 1, smaller elements,
-more series terms, finer bie panels), started from the converged state.
+The interface equation ``Phi(x) = x`` is solved by Anderson mixing, interface quasi-Newton
+or -- once the fixed point has lost its contraction (eigenvalues of ``Phi'`` below -1) --
+Newton with a finite-difference Jacobian (:mod:`fsi.coupled_iteration`), and continued in
+``eps`` by the shared ramp-and-retry (:func:`fsi.continuation.ramp`).  The particle is
+:class:`fsi.coupled_solid.Solid`.  The estimate comes from the one refinement driver
+(:func:`harmonic.refine.refine`): every resolution refined at once (order + 1, smaller
+elements, more series terms, finer bie panels), each level started from the previous one's
+state; ``converged`` means V and the surface within their tolerances, as in route A.  Where
+the ramp stops, and why (the particle's surface squeezed past the neo-Hookean surface
+instability), is in ``docs/fsi.md``.
 """
 
 from __future__ import annotations
 
 import math
 import time
+import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -46,11 +53,14 @@ from bie.discrete import Resolution as BieResolution
 from bie.geometry import curve_edges
 from harmonic import validate
 from harmonic.curve import GeneratingCurve
-from harmonic.exceptions import ConvergenceError, ParameterError
+from harmonic.exceptions import ContinuationError, ParameterError
+from harmonic.refine import normalised, refine
+from harmonic.validity import ValidityWarning
 
-from . import solid
+from . import coupled_iteration as iteration
+from .ale import CREASE_STRETCH
 from .continuation import Ramp, StepFailure, ramp
-from .ngs import require
+from .coupled_solid import Solid
 
 CONTACT_GAP = 2e-3  # a current shape closer to the wall than this stops the iteration ("contact")
 
@@ -68,147 +78,6 @@ class Resolution:
 
     def finer(self) -> Resolution:
         return Resolution(self.order + 1, self.h * 0.75, self.modes + 8, self.bie_refine * 1.4, self.decay + 4.0)
-
-
-class _Solid:
-    """The reference half-disc, the mixed neo-Hookean residual with a parametrised load, Newton."""
-
-    def __init__(self, alpha: float, res: Resolution):
-        ngs = require()
-        from netgen.geom2d import SplineGeometry
-
-        self.ngs, self.alpha, self.res = ngs, alpha, res
-        geo = SplineGeometry()
-        a = alpha
-        P = [geo.AppendPoint(*q) for q in [(a, 0), (a, a), (0, a), (-a, a), (-a, 0)]]
-        geo.Append(["spline3", P[0], P[1], P[2]], bc="interface", leftdomain=1, rightdomain=0)
-        geo.Append(["spline3", P[2], P[3], P[4]], bc="interface", leftdomain=1, rightdomain=0)
-        geo.Append(["line", P[4], P[0]], bc="axis", leftdomain=1, rightdomain=0)
-        self.mesh = mesh = ngs.Mesh(geo.GenerateMesh(maxh=res.h * a))
-        mesh.Curve(res.order)
-        V = ngs.VectorH1(mesh, order=res.order, dirichlety="axis")
-        Q = ngs.H1(mesh, order=res.order - 1)
-        self.X = X = V * Q * ngs.NumberSpace(mesh)
-        (u, p, lam), (d, q, mu) = X.TnT()
-        self.eps = ngs.Parameter(0.0)
-        self.force = ngs.Parameter(0.0)
-        M = res.modes
-        r = ngs.sqrt(ngs.x**2 + ngs.y**2)
-        c, s = ngs.x / r, ngs.y / r
-        T = [ngs.CF(1.0), c]
-        for _ in range(2, M):
-            T.append(2 * c * T[-1] - T[-2])
-        self.lz = [ngs.Parameter(0.0) for _ in range(M)]
-        self.lr = [ngs.Parameter(0.0) for _ in range(M)]
-        Lz = sum(pk * tk for pk, tk in zip(self.lz, T))
-        Lr = s * sum(pk * tk for pk, tk in zip(self.lr, T))
-        y = ngs.y
-        self.a = ngs.BilinearForm(X)
-        self.a += ((solid.residual(u, p, d, q, self.eps, self.force) + (lam * d[0] + mu * u[0]) * y)
-                   .Compile() * ngs.dx)
-        self.a += (-(Lz * d[0] + Lr * d[1]) * y).Compile() * ngs.ds("interface")
-        self.gf = ngs.GridFunction(X)
-        th = ngs.atan2(ngs.y, ngs.x)
-        ug = self.gf.components[0]
-        self._proj = ngs.CF(tuple(ngs.cos(k * th) * ug[0] / r for k in range(M))
-                            + tuple(ngs.sin(k * th) * ug[1] / r for k in range(1, M + 1)))
-        self._bnd = mesh.Boundaries("interface")
-        self.newton_iterations = 0
-        self.factorisations = 0
-        self._inv = None
-        self._free = np.array(list(self.X.FreeDofs()), dtype=bool)
-
-    def set_load(self, gz: np.ndarray, gr: np.ndarray) -> None:
-        for p, v in zip(self.lz, gz):
-            p.Set(float(v))
-        for p, v in zip(self.lr, gr):
-            p.Set(float(v))
-
-    def solve(self, tol: float = 1e-12, maxit: int = 30) -> None:
-        """Newton on the solid with the Jacobian kept between calls while it contracts well
-        (the load changes little from one interface iteration to the next); refactorised when
-        a step reduces the correction by less than 4x; restarted from the initial state with a
-        fresh Jacobian when a kept one diverges, and then damped (:meth:`_newton`)."""
-        w = self.gf.vec
-        w0 = w.CreateVector()
-        w0.data = w
-        passes = ([] if self._inv is None else [False]) + [False, True]  # kept, fresh, fresh + damped
-        for i, damped in enumerate(passes):
-            if i > 0:
-                w.data = w0
-                self._inv = None
-            try:
-                return self._newton(tol, maxit, damped=damped)
-            except StepFailure:
-                if i == len(passes) - 1:
-                    w.data = w0
-                    self._inv = None
-                    raise
-
-    def _residual_norm(self, w, r) -> float:
-        self.a.Apply(w, r)
-        return float(np.linalg.norm(r.FV().NumPy()[self._free]))
-
-    def _newton(self, tol: float, maxit: int, damped: bool = False) -> None:
-        """Newton steps; ``damped``: a fresh Jacobian every step and backtracking on the
-        residual norm (halving the step up to 8 times) -- the retry after a diverged pass."""
-        w = self.gf.vec
-        r = w.CreateVector()
-        du = w.CreateVector()
-        w_old = w.CreateVector()
-        last = math.inf
-        for it in range(maxit):
-            if self._inv is None or damped:
-                self.a.AssembleLinearization(w)
-                self._inv = self.a.mat.Inverse(self.X.FreeDofs(), inverse="umfpack")
-                self.factorisations += 1
-            if damped:
-                r0 = self._residual_norm(w, r)
-            else:
-                self.a.Apply(w, r)
-            du.data = self._inv * r
-            w_old.data = w
-            w.data -= du
-            if damped:
-                lam = 1.0
-                while self._residual_norm(w, r) > (1 - 1e-4 * lam) * r0 and lam > 2**-8:
-                    lam *= 0.5
-                    w.data = w_old - lam * du
-                du.data = lam * du
-            step = du.Norm() / max(w.Norm(), 1e-300)
-            if not math.isfinite(step):
-                raise StepFailure("nonfinite", "the solid Newton iteration produced non-finite values", it + 1)
-            if step < tol:
-                self.newton_iterations += it + 1
-                return
-            if not damped and (step > 4.0 * last or (it > 3 and step > 0.9 * last)):
-                raise StepFailure("newton", f"the solid Newton iteration diverged (step {step:.2e})", it + 1)
-            if step > 0.25 * last:
-                self._inv = None
-            last = step
-        raise StepFailure("newton", f"the solid Newton iteration did not converge (step {step:.2e})", maxit)
-
-    def trace(self) -> tuple[np.ndarray, np.ndarray]:
-        """Series ``(d, e)`` of the interface displacement (``dTheta = ds / r``)."""
-        ngs = self.ngs
-        v = np.array(ngs.Integrate(self._proj, self.mesh, ngs.BND, definedon=self._bnd,
-                                   order=2 * self.res.order + 6))
-        M = self.res.modes
-        d, e = v[:M] * (2 / math.pi), v[M:] * (2 / math.pi)
-        d[0] *= 0.5
-        return d, e
-
-    def multiplier(self) -> float:
-        return float(self.gf.components[2].vec[0])
-
-    def volume(self, eps: float) -> float:
-        """Current volume ``2 pi int J rho dX``."""
-        ngs = self.ngs
-        from . import axisym
-
-        H = axisym.grad(self.gf.components[0])
-        J = solid.deformation_gradient(H, eps).det()
-        return float(2 * math.pi * ngs.Integrate(J * ngs.y * ngs.dx, self.mesh))
 
 
 @dataclass
@@ -246,7 +115,7 @@ class CoupledSolver:
                  res: Resolution = Resolution(), poiseuille: bool = True):
         self.alpha, self.force0, self.velocity, self.res = alpha, force, velocity, res
         self.poiseuille = poiseuille  # False: no Poiseuille flow, the particle driven by the force alone
-        self.solid = _Solid(alpha, res)
+        self.solid = Solid(alpha, res)
         M = res.modes
         self.M = M
         self.bres = BieResolution(res.bie_refine, res.decay, 12.0)
@@ -258,9 +127,11 @@ class CoupledSolver:
         self.interior_pressure = False  # a uniform pressure does not deform the incompressible solid
         self.converged: list[CoupledState] = []  # the last two converged states (secant predictor)
         # "anderson" (scipy; fewest evaluations for one point from the eps -> 0 state), "iqn"
-        # (secant columns kept across calls: the continuation's choice) or "krylov" (scipy)
+        # (secant columns kept across calls: the continuation's choice) or "newton" (the
+        # finite-difference Jacobian kept across calls: where the fixed point diverges)
         self.method = "anderson"
         self.secants: list[tuple[np.ndarray, np.ndarray]] = []  # IQN-ILS columns kept across calls
+        self.jacobian = iteration.Jacobian()
 
     def curve(self, x: np.ndarray, eps: float) -> GeneratingCurve:
         M, a = self.M, self.alpha
@@ -323,11 +194,13 @@ class CoupledSolver:
         return np.concatenate([dd, ee]), (d, V, force, curve)
 
     def fixed_point(self, eps: float, x0: np.ndarray, tol: float = 1e-10, maxit: int = 40) -> CoupledState:
-        """Anderson-accelerated fixed point of the interface map at ``eps`` (``tol`` on the
-        max-norm of ``Phi(x) - x``, scaled displacement)."""
-        from scipy.optimize import NoConvergence, anderson, newton_krylov
+        """The interface equation ``Phi(x) = x`` at ``eps`` (``tol`` on the max-norm of
+        ``Phi(x) - x``, scaled displacement) by :attr:`method` -- "anderson" (scipy), "iqn"
+        or "newton" (:mod:`fsi.coupled_iteration`) -- and by Newton when the other fails (then
+        Newton is kept for the steps that follow: the fixed point has lost its contraction)."""
+        from scipy.optimize import NoConvergence, anderson
 
-        residuals = []
+        residuals: list[float] = []
         start = self.evaluations
         last = {}
 
@@ -340,58 +213,32 @@ class CoupledSolver:
                 raise StepFailure("nonfinite", "non-finite interface residual", len(residuals), residuals)
             return r
 
-        if self.method == "iqn":
-            x = self._iqn(R, x0, tol, maxit)
-            return self.state(eps, x, last["info"], residuals, self.evaluations - start)
-        try:
-            if self.method == "krylov":
-                x = newton_krylov(R, x0, f_tol=tol, maxiter=maxit, method="lgmres", inner_maxiter=20)
-            else:
-                x = anderson(R, x0, alpha=1.0, M=5, f_tol=tol, maxiter=maxit)
-        except NoConvergence as exc:
-            raise StepFailure("newton", f"the interface iteration did not converge (residual "
-                              f"{residuals[-1]:.2e})", len(residuals), residuals) from exc
+        x = None
+        if self.method != "newton":
+            try:
+                if self.method == "iqn":
+                    x = iteration.iqn(R, x0, tol, maxit, self.secants)
+                else:
+                    x = anderson(R, x0, alpha=1.0, M=5, f_tol=tol, maxiter=maxit)
+            except (StepFailure, NoConvergence, np.linalg.LinAlgError) as exc:
+                if getattr(exc, "cause", "newton") == "newton":
+                    self.method = "newton"  # sticky: the fixed point has lost its contraction
+        if x is None:
+            try:
+                x = iteration.newton(R, x0, tol, maxit, self.jacobian)
+            except StepFailure as fail:
+                fail.iterations, fail.residuals = len(residuals), residuals
+                raise
         if not np.array_equal(last["x"], x):
             R(x)
         return self.state(eps, x, last["info"], residuals, self.evaluations - start)
 
-    def _iqn(self, R, x: np.ndarray, tol: float, maxit: int, keep: int = 60) -> np.ndarray:
-        """Interface quasi-Newton with least-squares Jacobian (IQN-ILS, i.e. Anderson mixing of
-        the outputs ``Phi(x)``), whose secant columns are kept from one call to the next: the
-        continuation in eps then starts each step with the previous steps' curvature.  Needed
-        because the partitioned map has several eigenvalues below -1 from eps ~ 0.3 on
-        (alpha = 0.6: -2.7 at 0.34, -6 at 0.4), where the plain fixed point diverges.
-        Returns the x whose last evaluation had ``max |Phi(x) - x| <= tol``."""
-        r = R(x)
-        y = x + r
-        prev = None
-        for _ in range(maxit):
-            if np.abs(r).max() <= tol:
-                return x
-            if prev is not None:
-                self.secants.append((r - prev[0], y - prev[1]))
-                self.secants = self.secants[-keep:]
-            prev = (r, y)
-            if self.secants:
-                Vm = np.column_stack([v for v, _ in self.secants])
-                Wm = np.column_stack([w for _, w in self.secants])
-                c = np.linalg.lstsq(Vm, -r, rcond=1e-12)[0]
-                x = y + Wm @ c
-            else:
-                x = x + 0.1 * r  # no curvature known yet: a small relaxed step
-            r = R(x)
-            y = x + r
-        if np.abs(r).max() <= tol:
-            return x
-        self.secants.clear()
-        raise StepFailure("newton", f"the interface iteration did not converge (residual {np.abs(r).max():.2e})",
-                          maxit, [])
-
     def continuation(self, eps: float, start: CoupledState | None = None, tol: float = 1e-10,
-                     control: Ramp | None = None) -> tuple[CoupledState, list]:
+                     control: Ramp | None = None, finish=None) -> tuple[CoupledState, list]:
         """Ramp from ``start`` (default the undeformed particle, eps = 0) to ``eps``; the initial
         guess of each step is the secant through the last two converged states (kept on the
-        solver, so that a sweep of calls continues the same branch)."""
+        solver, so that a sweep of calls continues the same branch).  ``finish(state, eps)``
+        makes the ``last_converged`` of a ContinuationError (:func:`fsi.continuation.ramp`)."""
         state = start
         if state is None:
             state = self.fixed_point(0.0, np.zeros(2 * self.M), tol)
@@ -403,7 +250,8 @@ class CoupledSolver:
                 guess = b.x + (b.x - a.x) * (e - b.eps) / (b.eps - a.eps)
             else:
                 guess = prev[-1].x
-            self.method = "iqn" if prev[-1].eps > 0 else "anderson"
+            if self.method != "newton":
+                self.method = "iqn" if prev[-1].eps > 0 else "anderson"
             st = self.fixed_point(e, guess, tol)
             prev.append(st)
             self.converged = [prev[-2], st]
@@ -411,7 +259,31 @@ class CoupledSolver:
 
         if eps == state.eps:
             return state, []
-        return ramp(attempt, eps, start=state.eps, start_state=state, control=control or Ramp(max_step=0.2))
+        try:
+            return ramp(attempt, eps, start=state.eps, start_state=state, control=control or Ramp(max_step=0.2),
+                        finish=finish)
+        except ContinuationError as err:
+            raise ContinuationError(f"fsi.coupled: {err}; {self.diagnosis(prev[-1])}", err.cause, err.eps_reached,
+                                    err.last_converged, err.history) from None
+
+    def diagnose(self, state: CoupledState) -> tuple[float, float, float]:
+        """``(smallest principal stretch, largest |J - 1|, gap to the wall)`` of a converged
+        state (one map evaluation puts the solid back into it)."""
+        self.phi(state.x, state.eps)
+        return (*self.solid.stretch(state.eps), 1.0 - state.curve.alpha)
+
+    def diagnosis(self, state: CoupledState) -> str:
+        """Where the last converged state stands: squeezed towards the neo-Hookean surface
+        instability, near the wall, near a fold of the solution branch."""
+        stretch, jdev, gap = self.diagnose(state)
+        out = (f"at eps={state.eps:.6g} the particle's smallest principal stretch is {stretch:.3f} (a neo-Hookean "
+               f"surface creases near 0.65 and is linearly unstable below 0.544), |J - 1| up to {jdev:.1e}, "
+               f"the gap to the wall {gap:.3g}")
+        j = self.jacobian
+        if j.matrix is not None:
+            out += (f"; the interface Jacobian's smallest singular value {j.sigma_min:.1e} (1 at eps = 0, 0 at a "
+                    f"fold, where the steady solution is lost)")
+        return out
 
 
 def _padded(x: np.ndarray, M: int, M2: int) -> np.ndarray:
@@ -434,9 +306,47 @@ def surface_of(solver: CoupledSolver, state: CoupledState, theta: np.ndarray):
     return Surface(theta, z, rho, z - a * np.cos(theta), rho - a * np.sin(theta), fz @ v, fr @ v)
 
 
+@dataclass(frozen=True)
+class _Level:
+    """One resolution's converged state for the refinement driver (its solver kept: the next
+    level starts from its state and its interface Jacobian)."""
+
+    solver: CoupledSolver
+    state: CoupledState
+
+    @property
+    def number(self) -> float:
+        """The number unknown: V, or the force when V is prescribed."""
+        return self.state.V if self.solver.velocity is None else self.state.force
+
+
+def _solution(level: _Level, theta: np.ndarray, history: list, t0: float, restore: bool = False, **est):
+    """The :class:`fsi.result.FsiSolution` of one level's state (``est``: error_estimate,
+    surface_error, converged, tol, surface_tol; ``restore``: the solid is elsewhere, put it back
+    into the state first -- after a failed continuation step)."""
+    from .prediction import predict
+    from .result import FsiSolution
+
+    sv, st = level.solver, level.state
+    a, r = sv.alpha, sv.res
+    pred = predict(a, st.eps, theta, force=sv.force0, velocity=sv.velocity, poiseuille=sv.poiseuille)
+    stretch, jdev, _ = sv.diagnose(st) if restore else (*sv.solid.stretch(st.eps), None)
+    checks = {"volume_change": st.volume / sv.solid.volume(0.0) - 1.0, "force_balance": st.multiplier,
+              "interface_residual": st.residuals[-1] if st.residuals else float("nan"),
+              "volume_bie_vs_reference": st.curve.volume / (4.0 / 3.0 * math.pi * a**3) - 1.0,
+              "min_stretch": stretch, "max_pointwise_J_deviation": jdev}
+    return FsiSolution(alpha=a, eps=st.eps, force=st.force, V=st.V, route="coupled",
+                       surface=surface_of(sv, st, theta), K=st.K, D=st.D, dP_extra=st.dP_extra,
+                       prediction=pred, history=list(history), checks=checks,
+                       resolution={"order": r.order, "h": r.h, "modes": r.modes, "bie_refine": r.bie_refine,
+                                   "dofs": sv.solid.X.ndof},
+                       elapsed_s=time.perf_counter() - t0, **est)
+
+
 def solve(alpha: float, eps: float, force: float = 0.0, *, velocity: float | None = None,
           poiseuille: bool = True, tol: float = 1e-6, surface_tol: float = 1e-4, res: Resolution = Resolution(),
-          allow_unconverged: bool = False, samples: int = 201):
+          refinements: int = 2, control: Ramp | None = None, allow_unconverged: bool = False,
+          samples: int = 201):
     """Finite-deformation elastic particle on the tube axis by route B (bie + FE, no fluid mesh).
 
     Parameters
@@ -452,64 +362,89 @@ def solve(alpha: float, eps: float, force: float = 0.0, *, velocity: float | Non
     tol, surface_tol : float
         Tolerances on V (relative) and on the surface (tube radii), in (0, 0.1].
     res : Resolution
-        The coarser of the two resolutions (the result is the finer one's).
+        The first resolution: continued in eps from the undeformed particle.
+    refinements : int
+        At most this many refinements of every resolution at once (:meth:`Resolution.finer`:
+        order + 1, smaller elements, more series terms, finer bie panels), each started from
+        the previous level's state, by the one refinement driver :func:`harmonic.refine.refine`.
+    control : fsi.continuation.Ramp, optional
+        Step control of the continuation in eps (default steps up to 0.2).
 
     Returns
     -------
     fsi.result.FsiSolution
-        ``route="coupled"``; ``error_estimate`` (V, relative) and ``surface_error`` (tube
-        radii) are the changes under one refinement of every resolution at once (finite
-        elements, series, bie), ``converged`` both within their tolerances.
+        ``route="coupled"``, the finest level's; ``error_estimate`` (V, relative, or the force
+        when V is prescribed) and ``surface_error`` (tube radii) are the refinement driver's
+        estimates, ``converged`` both within their tolerances -- the same rule as route A's.
 
     Raises
     ------
     ParameterError
         alpha outside (0, 1), eps <= 0 or not finite, bad tol.
     harmonic.exceptions.ContinuationError
-        The ramp in eps stopped (cause ``newton``, ``contact``, ``inversion``, ``nonfinite``;
-        ``eps_reached`` and ``last_converged`` on the error).
+        The ramp in eps stopped (cause ``newton``, ``contact``, ``inversion``, ``nonfinite``);
+        ``eps_reached`` and ``last_converged`` (an unconverged :class:`FsiSolution` at the
+        first resolution, estimates nan) on the error.
     ConvergenceError
         An estimate above its tolerance (unless ``allow_unconverged``).
     """
-    from .prediction import predict
-    from .result import FsiSolution
-
     t0 = time.perf_counter()
     alpha = validate.interval("alpha", alpha, 0.0, 1.0)
     eps = validate.interval("eps", eps, 0.0, math.inf)
     tol = validate.tolerance(tol)
     surface_tol = validate.tolerance(surface_tol, "surface_tol")
     force = validate.real("force", force)
+    refinements = validate.integer("refinements", refinements, 1, 4)
+    samples = validate.integer("samples", samples, 9, 4097)
     if velocity is not None:
         velocity = validate.real("velocity", velocity)
         if force != 0.0:
             raise ParameterError("give either force or velocity, not both")
     if not poiseuille and velocity is None and force == 0.0:
         raise ParameterError("force: without Poiseuille flow a force (or a velocity) must drive the particle")
-    coarse = CoupledSolver(alpha, force, velocity, res, poiseuille)
-    # the coarse state only needs its own discretisation accuracy; the refined solve polishes
-    state, history = coarse.continuation(eps, tol=1e-9)
-    fine = CoupledSolver(alpha, force, velocity, res.finer(), poiseuille)
-    fstate = fine.fixed_point(eps, _padded(state.x, coarse.M, fine.M))
-    th = np.linspace(0.0, math.pi, samples)
-    surf = surface_of(fine, fstate, th)
-    cr, cz = state.curve.point(th)
-    surface_error = float(np.max(np.hypot(surf.z - cz, surf.rho - cr)))
-    est = abs(fstate.V - state.V) / max(abs(fstate.V), 1e-300)
-    pred = predict(alpha, eps, th, force=force, velocity=velocity, poiseuille=poiseuille)
-    checks = {"volume_change": fine.solid.volume(eps) / fine.solid.volume(0.0) - 1.0,
-              "force_balance": fstate.multiplier, "interface_residual": fstate.residuals[-1],
-              "volume_bie_vs_reference": fstate.curve.volume / (4.0 / 3.0 * math.pi * alpha**3) - 1.0}
-    r2 = fine.res
-    out = FsiSolution(alpha=alpha, eps=eps, force=fstate.force, V=fstate.V, route="coupled", surface=surf,
-                      K=fstate.K, D=fstate.D, dP_extra=fstate.dP_extra, prediction=pred, history=history,
-                      error_estimate=float(est), converged=bool(est <= tol and surface_error <= surface_tol),
-                      tol=tol, checks=checks, surface_error=surface_error, surface_tol=surface_tol,
-                      resolution={"order": r2.order, "h": r2.h, "modes": r2.modes, "bie_refine": r2.bie_refine,
-                                  "dofs": fine.solid.X.ndof},
-                      elapsed_s=time.perf_counter() - t0)
-    if not out.converged and not allow_unconverged:
-        raise ConvergenceError(f"fsi.coupled: tol={tol:g}/surface_tol={surface_tol:g} not reached at "
-                               f"alpha={alpha:g}, eps={eps:g} (V estimate {est:.3g}, surface {surface_error:.3g}); "
-                               "pass allow_unconverged=True", float(max(est, surface_error)), tol, out)
-    return out
+    theta = np.linspace(0.0, math.pi, samples)
+    history: list = []
+    levels: list[_Level] = []
+    nan = float("nan")
+    unconverged = dict(error_estimate=nan, surface_error=nan, converged=False, tol=tol, surface_tol=surface_tol)
+
+    def solve_level(r: Resolution) -> _Level:
+        sv = CoupledSolver(alpha, force, velocity, r, poiseuille)
+        if not levels:
+            # the first level only needs its own discretisation accuracy; the finer ones polish
+            # (the ramp's steps up to a failure are on the ContinuationError: err.history)
+            state, steps = sv.continuation(eps, tol=1e-9, control=control, finish=lambda st, e: _solution(
+                _Level(sv, st), theta, [], t0, restore=True, **unconverged))
+            history.extend(steps)
+        else:
+            prev = levels[-1]
+            if prev.solver.method == "newton":
+                sv.method, sv.jacobian = "newton", prev.solver.jacobian.padded(prev.solver.M, sv.M)
+            state = sv.fixed_point(eps, _padded(prev.state.x, prev.solver.M, sv.M))
+        levels.append(_Level(sv, state))
+        return levels[-1]
+
+    def difference(a: _Level, b: _Level) -> dict[str, float]:
+        ra, za = a.state.curve.point(theta)
+        rb, zb = b.state.curve.point(theta)
+        dx = float(np.max(np.hypot(za - zb, ra - rb)))
+        # as route A's: V (or f) relative; the surface in units of its own tolerance
+        return {"V": normalised(a.number - b.number, b.number, 1e-12), "surface": dx * tol / surface_tol}
+
+    n = [0]
+
+    def finer(r: Resolution, _) -> Resolution | None:
+        n[0] += 1
+        return r.finer() if n[0] <= refinements else None
+
+    ref = refine(solve_level, res, finer, difference, tol)
+    out = _solution(ref.solution, theta, history, t0, error_estimate=ref.estimates["V"],
+                    surface_error=ref.estimates["surface"] * surface_tol / tol, converged=ref.converged,
+                    tol=tol, surface_tol=surface_tol)
+    if out.checks["min_stretch"] < CREASE_STRETCH:  # the same rule as route A's
+        warnings.warn(f"fsi.coupled: the particle is squeezed to a principal stretch {out.checks['min_stretch']:.3f} "
+                      f"< {CREASE_STRETCH} (alpha={alpha!r}, eps={eps!r}): a neo-Hookean surface creases near 0.65 "
+                      "and is unstable below 0.544, so this steady, crease-free answer may not be the physical one",
+                      ValidityWarning, stacklevel=2)
+    return ref.check(out, allow_unconverged, "fsi.coupled", f"alpha={alpha!r}, eps={eps!r}",
+                     f"order {ref.solution.solver.res.order}, {ref.solution.solver.M} interface modes")

@@ -60,3 +60,23 @@ def residual(u, p, d, q, eps, force=0.0):
     J = deformation_gradient(H, eps).det()
     P = first_piola(H, p, eps)
     return (P.inner(axisym.grad(d)) - J * force * d[0] - q * volume_change(H, eps)) * axisym.rho()
+
+
+def stretch_extremes(mesh, u, eps: float, order: int, region=None) -> tuple[float, float]:
+    """``(smallest principal stretch, largest |J - 1|)`` of the displacement ``u`` (a
+    GridFunction) over the quadrature points of ``region`` (default the whole mesh).
+
+    The first says how far the particle is squeezed locally (a neo-Hookean surface creases
+    near 0.65 and is linearly unstable below 0.544); the second how well the weakly imposed
+    incompressibility (2.23) holds pointwise."""
+    import ngsolve as ngs
+    import numpy as np
+
+    pts = mesh.MapToAllElements(ngs.IntegrationRule(ngs.TRIG, 2 * order),
+                                region if region is not None else mesh.Materials(".*"))
+    F = deformation_gradient(axisym.grad(u), eps)
+    m = F.m(pts).reshape(-1, 2, 2)
+    hoop = F.h(pts)[:, 0]
+    stretch = min(np.linalg.svd(m, compute_uv=False).min(), hoop.min())
+    J = np.linalg.det(m) * hoop
+    return float(stretch), float(np.abs(J - 1).max())

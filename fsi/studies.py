@@ -22,7 +22,7 @@ import numpy as np
 from scipy.optimize import brentq
 
 from harmonic import validate
-from harmonic.exceptions import ContinuationError
+from harmonic.exceptions import ContinuationError, ParameterError
 
 from . import ale_post as post
 from .ale_model import AleModel
@@ -80,29 +80,58 @@ def sign_change(lo: float = 0.6, hi: float = 0.8, *, force: float = 0.0, poiseui
 
 @dataclass(frozen=True)
 class Reach:
+    """How far one route's continuation in eps got, and the state there."""
+
     alpha: float
     eps_reached: float
     cause: str
     min_stretch: float
     max_J_deviation: float
+    route: str = "ale"
+    gap: float = float("nan")           # 1 - max rho of the last converged shape
+    sigma_min: float = float("nan")     # route B: smallest singular value of the interface Jacobian
+    message: str = ""
 
 
-def reach(alpha: float, *, eps_max: float = 2.0, force: float = 0.0, poiseuille: bool = True,
-          res: Resolution | None = None, control: Ramp | None = None) -> Reach:
-    """Continue in eps towards ``eps_max`` until the solver stops (default steps 0.1 down to
-    0.01); what stopped it."""
+def reach(alpha: float, *, route: str = "ale", eps_max: float = 2.0, force: float = 0.0,
+          poiseuille: bool = True, res=None, control: Ramp | None = None) -> Reach:
+    """Continue in eps towards ``eps_max`` by ``route`` ("ale" or "coupled") until the solver
+    stops (route A: steps 0.1 down to 0.01 by default; route B: 0.1 down to 0.001); what
+    stopped it and the particle's smallest principal stretch and gap there."""
+    alpha = validate.interval("alpha", alpha, 0.0, 1.0)
+    if route == "coupled":
+        return _reach_coupled(alpha, eps_max, force, poiseuille, res, control)
+    if route != "ale":
+        raise ParameterError(f"route must be 'ale' or 'coupled', got {route!r}")
     res = res or resolution_for(1e-6, alpha, 1.0)
     control = control or Ramp(max_step=0.1, min_step=0.01)
     m = AleModel(alpha, res, force=force, poiseuille=poiseuille)
     m.solve_linear()
+    msg = ""
     try:
         ramp(m.attempt, eps_max, start=0.0, start_state=m, control=control)
         cause, reached = "none (eps_max reached)", eps_max
     except ContinuationError as err:
-        cause, reached = err.cause, err.eps_reached
+        cause, reached, msg = err.cause, err.eps_reached, str(err)
     m.eps.Set(reached)
     stretch, jdev = post.strain_extremes(m)
-    return Reach(alpha, reached, cause, stretch, jdev)
+    gap = 1.0 - float(np.max(post.surface(m, np.linspace(0.0, np.pi, 257)).rho))
+    return Reach(alpha, reached, cause, stretch, jdev, "ale", gap, message=msg)
+
+
+def _reach_coupled(alpha, eps_max, force, poiseuille, res, control) -> Reach:
+    from .coupled import CoupledSolver, Resolution
+
+    s = CoupledSolver(alpha, force, res=res or Resolution(), poiseuille=poiseuille)
+    msg = ""
+    try:
+        s.continuation(eps_max, tol=1e-9, control=control or Ramp(max_step=0.1))
+        cause, reached = "none (eps_max reached)", eps_max
+    except ContinuationError as err:
+        cause, reached, msg = err.cause, err.eps_reached, str(err)
+    st = s.converged[-1]
+    stretch, jdev, gap = s.diagnose(st)
+    return Reach(alpha, reached, cause, stretch, jdev, "coupled", gap, s.jacobian.sigma_min, msg)
 
 
 def main() -> None:  # pragma: no cover - the study itself, run by hand
@@ -116,11 +145,14 @@ def main() -> None:  # pragma: no cover - the study itself, run by hand
             print(f"    V2 = 0 at alpha = {sign_change(force=f, poiseuille=pois):.4f}")
         except ValueError:
             print("    V2 keeps its sign on [0.6, 0.8]")
-    print("largest eps reached (ramp max_step 0.1, min_step 0.01):")
-    for a in (0.2, 0.4, 0.6, 0.8):
-        r = reach(a)
-        print(f"  alpha {a:.1f}: eps {r.eps_reached:.3f}  cause {r.cause}  min stretch {r.min_stretch:.3f}  "
-              f"max |J-1| {r.max_J_deviation:.1e}")
+    print("largest eps reached (route A: steps 0.1 down to 0.01; route B: 0.1 down to 0.001):")
+    for route in ("ale", "coupled"):
+        for f, pois in ((0.0, True), (10.0, True)):
+            for a in (0.2, 0.4, 0.6, 0.8):
+                r = reach(a, route=route, force=f, poiseuille=pois)
+                print(f"  {route:7s} f {f:4.1f} alpha {a:.1f}: eps {r.eps_reached:.4f}  cause {r.cause}  "
+                      f"min stretch {r.min_stretch:.3f}  max |J-1| {r.max_J_deviation:.1e}  gap {r.gap:.3f}  "
+                      f"sigma_min {r.sigma_min:.1e}", flush=True)
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -11,9 +11,12 @@ import pytest
 
 pytest.importorskip("ngsolve")
 
+import fsi.coupled as fc  # noqa: E402
 import mor  # noqa: E402
+from fsi.continuation import Ramp  # noqa: E402
 from fsi.coupled import CoupledSolver, Resolution, solve  # noqa: E402
-from harmonic.exceptions import ParameterError  # noqa: E402
+from fsi.result import FsiSolution  # noqa: E402
+from harmonic.exceptions import ContinuationError, ParameterError  # noqa: E402
 
 ALPHA = 0.6
 
@@ -75,7 +78,9 @@ def test_incompressibility_and_force_balance(ramp):
 
 def test_solve_converged_point_and_bad_input():
     r = solve(ALPHA, 0.1, tol=1e-8, surface_tol=1e-5)
-    assert r.converged and r.route == "coupled" and r.error_estimate <= 1e-5
+    # converged as in route A: V and the surface each within their tolerance (harmonic.refine)
+    assert r.converged and r.route == "coupled" and r.error_estimate <= 1e-8 and r.surface_error <= 1e-5
+    assert r.resolution["order"] > Resolution().order  # the refined level is returned
     assert abs(r.checks["volume_change"]) < 1e-9
     dv, dx = r.departure()
     assert dv < 1e-3 and dx < 5e-3
@@ -94,3 +99,33 @@ def test_the_two_routes_agree():
     assert np.allclose(a.surface.theta, b.surface.theta, rtol=0, atol=1e-15)  # the same material points
     assert abs(a.V / b.V - 1) < 1e-6
     assert np.max(np.hypot(a.surface.z - b.surface.z, a.surface.rho - b.surface.rho)) < 1e-5
+
+
+def test_continuation_failure_carries_the_last_converged_solution(monkeypatch):
+    """A shape that reaches the wall stops the ramp with one ContinuationError naming the cause
+    and the last eps reached, carrying the FsiSolution there.  The contact threshold is moved in
+    to rho = 1.005 alpha so that the particle, which bulges towards the wall at alpha = 0.6
+    (Fig 2.4b), reaches it at a small eps."""
+    monkeypatch.setattr(fc, "CONTACT_GAP", 1.0 - 1.005 * ALPHA)
+    with pytest.raises(ContinuationError) as info:
+        solve(ALPHA, 0.3, control=Ramp(max_step=0.05, min_step=0.005))
+    err, last = info.value, info.value.last_converged
+    assert err.cause == "contact" and 0.0 < err.eps_reached < 0.3
+    assert f"stopped at eps={err.eps_reached:.6g}" in str(err) and "reaches the wall" in str(err)
+    assert isinstance(last, FsiSolution) and last.route == "coupled" and not last.converged
+    assert last.eps == err.eps_reached and ALPHA < last.surface.rho.max() < 1.005 * ALPHA
+    assert last.checks["interface_residual"] <= 1e-9 and 0.5 < last.checks["min_stretch"] < 1.0
+
+
+@pytest.mark.slow
+def test_the_ramp_stops_only_past_the_surface_instability():
+    """At alpha = 0.6 route B continues until the particle's surface is compressed beyond the
+    linear instability of a neo-Hookean surface (principal stretch 0.544, Biot), where the
+    interface Jacobian becomes singular: the steady, smooth solution is lost (a fold), named in
+    the error, with the last converged FsiSolution."""
+    with pytest.raises(ContinuationError) as info:
+        solve(ALPHA, 0.8)
+    err, last = info.value, info.value.last_converged
+    assert err.cause == "newton" and "smallest principal stretch" in str(err)
+    assert isinstance(last, FsiSolution) and last.eps == err.eps_reached
+    assert last.checks["min_stretch"] < 0.544
