@@ -408,19 +408,30 @@ def solve(alpha: float, eps: float, force: float = 0.0, *, velocity: float | Non
     nan = float("nan")
     unconverged = dict(error_estimate=nan, surface_error=nan, converged=False, tol=tol, surface_tol=surface_tol)
 
-    def solve_level(r: Resolution) -> _Level:
+    def ramped(r: Resolution) -> tuple[CoupledSolver, CoupledState]:
+        """Level ``r`` continued in eps from the undeformed particle (the ramp's steps up to a
+        failure are on the ContinuationError: err.history)."""
         sv = CoupledSolver(alpha, force, velocity, r, poiseuille)
+        state, steps = sv.continuation(eps, tol=1e-9, control=control, finish=lambda st, e: _solution(
+            _Level(sv, st), theta, [], t0, restore=True, **unconverged))
+        history.extend(steps)
+        return sv, state
+
+    def solve_level(r: Resolution) -> _Level:
         if not levels:
             # the first level only needs its own discretisation accuracy; the finer ones polish
-            # (the ramp's steps up to a failure are on the ContinuationError: err.history)
-            state, steps = sv.continuation(eps, tol=1e-9, control=control, finish=lambda st, e: _solution(
-                _Level(sv, st), theta, [], t0, restore=True, **unconverged))
-            history.extend(steps)
+            sv, state = ramped(r)
         else:
             prev = levels[-1]
+            sv = CoupledSolver(alpha, force, velocity, r, poiseuille)
             if prev.solver.method == "newton":
                 sv.method, sv.jacobian = "newton", prev.solver.jacobian.padded(prev.solver.M, sv.M)
-            state = sv.fixed_point(eps, _padded(prev.state.x, prev.solver.M, sv.M))
+            try:
+                state = sv.fixed_point(eps, _padded(prev.state.x, prev.solver.M, sv.M))
+            except StepFailure:
+                # the finer particle cannot take the whole load at once: its own ramp, polished
+                sv, state = ramped(r)
+                state = sv.fixed_point(eps, state.x)
         levels.append(_Level(sv, state))
         return levels[-1]
 

@@ -97,8 +97,11 @@ def test_the_two_routes_agree():
     a = fsi.solve(ALPHA, 0.2, route="ale")
     b = fsi.solve(ALPHA, 0.2, route="coupled", tol=1e-7, surface_tol=1e-5, samples=a.surface.theta.size)
     assert np.allclose(a.surface.theta, b.surface.theta, rtol=0, atol=1e-15)  # the same material points
-    assert abs(a.V / b.V - 1) < 1e-6
-    assert np.max(np.hypot(a.surface.z - b.surface.z, a.surface.rho - b.surface.rho)) < 1e-5
+    dV = abs(a.V / b.V - 1)
+    dx = np.max(np.hypot(a.surface.z - b.surface.z, a.surface.rho - b.surface.rho))
+    assert a.converged and b.converged and dV < 1e-6 and dx < 1e-5
+    # each route's estimate bounds its own error, so their sum bounds the difference
+    assert dV <= a.error_estimate + b.error_estimate and dx <= a.surface_error + b.surface_error
 
 
 def test_continuation_failure_carries_the_last_converged_solution(monkeypatch):
@@ -124,7 +127,7 @@ def test_the_ramp_stops_only_past_the_surface_instability():
     interface Jacobian becomes singular: the steady, smooth solution is lost (a fold), named in
     the error, with the last converged FsiSolution."""
     with pytest.raises(ContinuationError) as info:
-        solve(ALPHA, 0.8)
+        solve(ALPHA, 0.8, control=Ramp(max_step=0.2, min_step=0.005))
     err, last = info.value, info.value.last_converged
     assert err.cause == "newton" and "smallest principal stretch" in str(err)
     assert isinstance(last, FsiSolution) and last.eps == err.eps_reached
