@@ -1,5 +1,5 @@
 """Route B (fsi.coupled) timings, as ratios in one run: a converged point at alpha = 0.6,
-eps = 0.2 (coarse and refined resolution, the estimate), an eps ramp 0.02 .. 0.4, each against
+eps = 0.2 (the refinement levels, the estimate), an eps ramp 0.02 .. 0.4, each against
 the run's own unit of work -- one bie solve on the deformed shape and one solid factorisation."""
 
 from __future__ import annotations
@@ -43,7 +43,7 @@ def main() -> None:
     Vs = sweep()
     t_ramp = time.perf_counter() - t0
     print(f"load {os.getloadavg()[0]:.2f}")
-    print(f"point alpha=0.6 eps=0.2 (two resolutions + estimate): {t_point:.2f} s = {t_point / t_bie:.0f} bie "
+    print(f"point alpha=0.6 eps=0.2 (refined levels + estimate): {t_point:.2f} s = {t_point / t_bie:.0f} bie "
           f"solves = {t_point / t_fe:.0f} FE factorisations; V = {r.V:.12f}, estimate {r.error_estimate:.2e}")
     print(f"one bie solve on the deformed shape {1e3 * t_bie:.1f} ms, one FE factorisation {1e3 * t_fe:.1f} ms")
     print(f"eps ramp 0.02..0.4 (20 points, coarse resolution): {t_ramp:.2f} s = {t_ramp / t_bie:.0f} bie solves; "
