@@ -1,4 +1,4 @@
-"""Route A's results beyond one point (issue 11 item 4): the second-order velocity V^(2)(alpha),
+"""Results of the fsi routes beyond one point (issue 11 item 4): the second-order velocity V^(2)(alpha),
 where it changes sign, and how far in eps the model gets.
 
     python -m fsi.studies            # the tables (a few minutes on two cores)
@@ -10,8 +10,10 @@ where it changes sign, and how far in eps the model gets.
   lower and the change of the extrapolation when the largest eps is dropped (``V2 + c2 eps^2``).
 - :func:`sign_change` -- the alpha at which V^(2) vanishes (the seed, Fig 2.4a: V falls with eps
   for alpha <= 0.6 and rises near contact).
-- :func:`reach` -- continue in eps until the solver stops; report the last eps, the cause and
-  the particle's smallest principal stretch there.
+- :func:`reach` -- continue in eps by either route until the solver stops; report the last
+  eps, the cause, the particle's smallest principal stretch and its gap to the wall there (and
+  route B's smallest singular value of the interface Jacobian: 0 at a fold).  Both routes stop
+  once the stretch has fallen below the neo-Hookean surface instability, 0.544 (docs/fsi.md).
 """
 
 from __future__ import annotations
