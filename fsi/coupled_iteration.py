@@ -4,7 +4,7 @@
 one solid solve under its load (:class:`fsi.coupled.CoupledSolver`).  The plain fixed point
 ``x <- Phi(x)`` converges only while every eigenvalue of ``Phi'`` lies in the unit disc; the
 partitioned map of a particle in a tube has real eigenvalues below -1 once eps is moderate
-(alpha = 0.6: -2.7 at eps = 0.34, -6 at 0.4; alpha = 0.8: below -1 from eps ~ 0.2), so:
+(alpha = 0.6: -2.7 at eps = 0.34, -6 at 0.4, ten below -1 at 0.42; alpha = 0.8: nine at 0.3), so:
 
 * :func:`iqn` -- interface quasi-Newton with least-squares Jacobian (IQN-ILS: Anderson mixing
   of the outputs), secant columns kept from one continuation step to the next; cheap, and
