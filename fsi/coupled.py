@@ -40,6 +40,7 @@ instability), is in ``docs/fsi.md``.
 
 from __future__ import annotations
 
+import contextlib
 import math
 import time
 import warnings
@@ -268,8 +269,11 @@ class CoupledSolver:
 
     def diagnose(self, state: CoupledState) -> tuple[float, float, float]:
         """``(smallest principal stretch, largest |J - 1|, gap to the wall)`` of a converged
-        state (one map evaluation puts the solid back into it)."""
-        self.phi(state.x, state.eps)
+        state (one map evaluation puts the solid back into it; nan if that fails)."""
+        try:
+            self.phi(state.x, state.eps)
+        except StepFailure:
+            return math.nan, math.nan, 1.0 - state.curve.alpha
         return (*self.solid.stretch(state.eps), 1.0 - state.curve.alpha)
 
     def diagnosis(self, state: CoupledState) -> str:
@@ -431,7 +435,8 @@ def solve(alpha: float, eps: float, force: float = 0.0, *, velocity: float | Non
             except StepFailure:
                 # the finer particle cannot take the whole load at once: its own ramp, polished
                 sv, state = ramped(r)
-                state = sv.fixed_point(eps, state.x)
+                with contextlib.suppress(StepFailure):  # else the ramp's state (residual 1e-9) stands
+                    state = sv.fixed_point(eps, state.x)
         levels.append(_Level(sv, state))
         return levels[-1]
 
