@@ -51,5 +51,6 @@ register(Method("auto", "the cheapest of these that meets --tol (the JSON says w
 register(Method("coupled", "finite deformation (fsi route B): bie on the deformed shape + a neo-Hookean "
                 "finite-element particle; needs --eps", functools.partial(run_fsi, route="coupled"),
                 needs_eps=True, outputs=_FSI, default_tol=1e-6))
-# fsi route A (fsi.ale, the monolithic ALE model): enabled by its owner once fsi.ale is complete
-# register(Method("ale", "finite deformation (fsi route A): the seed's ALE finite-element model; needs --eps", functools.partial(run_fsi, route="ale"), needs_eps=True, outputs=_FSI, default_tol=1e-6))  # noqa: E501
+register(Method("ale", "finite deformation (fsi route A): the seed's ALE finite-element model of the elastic "
+                "particle or (--darcy) the coated cell; needs --eps", functools.partial(run_fsi, route="ale"),
+                particles=("rigid", "coated"), needs_eps=True, outputs=(*_FSI, "cell_pressure"), default_tol=1e-6))

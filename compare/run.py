@@ -136,6 +136,10 @@ def _run_auto(scene: Scene, allow_unconverged: bool, t0: float) -> dict[str, Any
 
     from . import references as ref
 
+    if scene.eps:            # finite deformation: never the leading-order answer (compare/run_fsi.py)
+        from .run_fsi import run_auto_fsi
+
+        return run_auto_fsi(scene, allow_unconverged, t0)
     a, tol = scene.alpha, scene.tol
     rigid = not scene.coated and scene.shape == "sphere" and scene.flow == "poiseuille"
     wants_fields = any(scene.wants(o) for o in ("traction", "deformation", "critical_force", "first_order",

@@ -77,7 +77,7 @@ def solve(alpha: float, eps: float, force: float = 0.0, *, velocity: float | Non
           poiseuille: bool = True, tol: float = 1e-6, surface_tol: float = 1e-4, frame: str = "lab",
           resolution: Resolution | None = None,
           control: Ramp | None = None, samples: int = 129, estimate: bool = True,
-          allow_unconverged: bool = False) -> FsiSolution:
+          allow_unconverged: bool = False, start: FsiSolution | None = None) -> FsiSolution:
     """Finite deformation of an elastic particle on the tube axis by the ALE model (route A).
 
     Parameters
@@ -114,6 +114,11 @@ def solve(alpha: float, eps: float, force: float = 0.0, *, velocity: float | Non
         estimate nan, converged False.
     allow_unconverged : bool
         Return a result with ``converged=False`` instead of raising ConvergenceError.
+    start : FsiSolution, optional
+        Warm start (a sweep in eps): a route-A result of the same particle, drive and mesh; the
+        first order continues from its converged state at its eps (:meth:`~fsi.ale_model.
+        NewtonModel.continue_from`) instead of from eps = 0 -- the same discrete problem, so
+        the same answer to the Newton tolerance.  Ignored when it does not match.
 
     Raises
     ------
@@ -145,18 +150,25 @@ def solve(alpha: float, eps: float, force: float = 0.0, *, velocity: float | Non
 
     models: list[AleModel] = []
     history: list[Step] = []
+    key = (alpha, force, velocity, poiseuille, frame)
+    warm = start.state.get("models", {}) if isinstance(getattr(start, "state", None), dict) and \
+        start.state.get("route") == "ale" and start.state.get("key") == key else {}
 
     def finish(model, e):
         model.eps.Set(e)
         return _result(model, history=list(history), estimate=np.nan, tol=tol, theta=theta, t0=t0)
 
     def solve_order(k: int) -> _Level:
-        """Route A at order k on the shared mesh: continued from eps = 0 at the first order,
-        started from the previous order's solution (one Newton solve) after that."""
+        """Route A at order k on the shared mesh: continued from eps = 0 (or from ``start``) at
+        the first order, started from the previous order's solution (one Newton solve) after that."""
         prev = models[-1] if models else None
-        model = AleModel(alpha, Resolution(k, res.h, res.h_particle, res.half_length),
-                         mesh=prev.mesh if prev else None, **opts)
-        if prev is None:
+        rk = Resolution(k, res.h, res.h_particle, res.half_length)
+        old = warm.get(k)
+        old = old if prev is None and old is not None and old.res == rk and hasattr(old, "history") else None
+        model = AleModel(alpha, rk, mesh=prev.mesh if prev else old.mesh if old else None, **opts)
+        if old is not None:          # warm start: continue the previous point's solution in eps
+            history.extend(model.continue_from(old, eps, control, finish))
+        elif prev is None:
             history.extend(model.continue_to(eps, control, finish))
         else:
             history.extend(model.start_from(prev, eps, lambda m: m.continue_to(eps, control, finish)))
@@ -170,7 +182,9 @@ def solve(alpha: float, eps: float, force: float = 0.0, *, velocity: float | Non
 
     if not estimate:
         level = solve_order(res.order)
-        return _result(level.model, history=history, estimate=np.nan, tol=tol, theta=theta, t0=t0)
+        out = _result(level.model, history=history, estimate=np.nan, tol=tol, theta=theta, t0=t0)
+        out.state = {"route": "ale", "key": key, "models": {m.res.order: m for m in models}}
+        return out
     r = refine(solve_order, res.order, lambda k, _: k + 1 if k < min(res.order + 3, MAX_ORDER) else None,
                difference, tol, fixed=resolution is not None)
     model = r.solution.model
@@ -178,6 +192,7 @@ def solve(alpha: float, eps: float, force: float = 0.0, *, velocity: float | Non
     out = _result(model, history=history, estimate=r.estimates["V"], tol=tol, theta=theta, t0=t0,
                   coarse=r.partner.model.res if r.partner is not None else None,
                   surface_error=r.estimates["surface"] * surface_tol / tol, surface_tol=surface_tol)
+    out.state = {"route": "ale", "key": key, "models": {m.res.order: m for m in models}}
     if out.checks["min_stretch"] < CREASE_STRETCH:
         warnings.warn(f"fsi.ale: the particle is squeezed to a principal stretch {out.checks['min_stretch']:.3f} "
                       f"< {CREASE_STRETCH} (alpha={alpha:g}, eps={eps:g}): a neo-Hookean surface creases near "

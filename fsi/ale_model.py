@@ -254,6 +254,23 @@ class NewtonModel:
         _, steps = ramp(self.attempt, eps, start=0.0, start_state=self, control=control or Ramp(), finish=finish)
         return [first, *steps]
 
+    def continue_from(self, other: NewtonModel, eps: float, control: Ramp | None = None,
+                      finish=None) -> list[Step]:
+        """Warm start: ``other``'s converged state and its last continuation points (same mesh
+        and order; ``other`` is left untouched), then ramp-and-retry from its eps to ``eps`` --
+        a sweep in eps continues its previous point instead of starting again from eps = 0."""
+        self.gfu.vec.data = other.gfu.vec
+        self.history = []
+        for e, v in other.history[-3:]:
+            keep = v.CreateVector()
+            keep.data = v
+            self.history.append((e, keep))
+        self.tangent = other.tangent
+        start = self.history[-1][0]
+        self.eps.Set(start)
+        _, steps = ramp(self.attempt, eps, start=start, start_state=self, control=control or Ramp(), finish=finish)
+        return steps
+
     def start_from(self, lower: NewtonModel, eps: float, restart) -> list[Step]:
         """Solve at ``eps`` from a lower-order model on the same mesh: its state interpolated
         (:meth:`load`), then Newton; ``restart(self)`` (a continuation from eps = 0, returning

@@ -166,7 +166,8 @@ def _quantities(model: CoatedModel, theta: np.ndarray) -> dict[str, object]:
 def solve(alpha: float | CoatedCell, eps: float, *, alpha0: float | None = None, darcy: float | None = None,
           slip: float | None = None, poisson: float | None = None, tol: float = 1e-6, surface_tol: float = 1e-4,
           resolution: Resolution | None = None, max_order: int | None = None, control: Ramp | None = None,
-          samples: int = 129, allow_unconverged: bool = False) -> CoatedSolution:
+          samples: int = 129, allow_unconverged: bool = False,
+          start: CoatedSolution | None = None) -> CoatedSolution:
     """A hydrogel-coated cell at finite deformation on the tube axis (Chapter 4's ALE model).
 
     Parameters
@@ -194,6 +195,11 @@ def solve(alpha: float | CoatedCell, eps: float, *, alpha0: float | None = None,
         Number of reference angles at which the surfaces are reported.
     allow_unconverged : bool
         Return a flagged result instead of raising ConvergenceError.
+    start : CoatedSolution, optional
+        Warm start (a sweep in eps): a result for the same cell and tolerance; the first order
+        keeps its mesh (the rear refinement chosen for its eps) and continues from its converged
+        state at its eps (:meth:`~fsi.ale_model.NewtonModel.continue_from`) instead of from
+        eps = 0; the order refinement checks the answer as usual.  Ignored when it does not match.
 
     Raises
     ------
@@ -217,6 +223,15 @@ def solve(alpha: float | CoatedCell, eps: float, *, alpha0: float | None = None,
     surface_tol = validate.tolerance(surface_tol, "surface_tol")
     samples = validate.integer("samples", samples, 9, 4097)
     res = resolution or resolution_for(tol, cell.alpha, cell.alpha0, eps)
+    key = (cell.alpha, cell.alpha0, cell.darcy, cell.slip, cell.poisson)
+    state = getattr(start, "state", None)
+    old = state["models"].get(res.order) if isinstance(state, dict) and state.get("route") == "coated" and \
+        state.get("key") == key else None
+    if old is not None and resolution is None and hasattr(old, "history") and \
+            (old.res.h, old.res.h_particle, old.res.half_length) == (res.h, res.h_particle, res.half_length):
+        res = old.res                                 # warm start: the previous point's mesh
+    else:
+        old = None
     top = validate.integer("max_order", res.order + 3 if max_order is None else max_order, res.order, 10)
     control = control or Ramp()
     theta = np.linspace(0.0, np.pi, samples)
@@ -233,7 +248,10 @@ def solve(alpha: float | CoatedCell, eps: float, *, alpha0: float | None = None,
     models: dict[int, CoatedModel] = {}
 
     def solve_order(k: int) -> dict[str, object]:
-        if not models:
+        if not models and old is not None:
+            model = CoatedModel(*args, res, mesh=old.mesh)
+            history.extend(model.continue_from(old, eps, control, finish))
+        elif not models:
             model = CoatedModel(*args, res)
             history.extend(continued(model))
         else:
@@ -260,6 +278,7 @@ def solve(alpha: float | CoatedCell, eps: float, *, alpha0: float | None = None,
     out = _result(model, cell, history=history, tol=tol, surface_tol=surface_tol, theta=theta, t0=t0, estimates=est,
                   warn=True)
     out.resolution["estimate_from_order"] = partner["order"] if partner is not None else math.nan
+    out.state = {"route": "coated", "key": key, "models": models}
     if out.checks["min_stretch"] < CREASE_STRETCH:
         warnings.warn(f"fsi.coated: the coating is squeezed to a principal stretch {out.checks['min_stretch']:.3f} "
                       f"< {CREASE_STRETCH} (alpha={cell.alpha!r}, alpha0={cell.alpha0!r}, eps={eps!r}): an "

@@ -436,7 +436,7 @@ def surface_of(solver: CoupledSolver, state: CoupledState, theta: np.ndarray):
 
 def solve(alpha: float, eps: float, force: float = 0.0, *, velocity: float | None = None,
           poiseuille: bool = True, tol: float = 1e-6, surface_tol: float = 1e-4, res: Resolution = Resolution(),
-          allow_unconverged: bool = False, samples: int = 201):
+          allow_unconverged: bool = False, samples: int = 201, start=None):
     """Finite-deformation elastic particle on the tube axis by route B (bie + FE, no fluid mesh).
 
     Parameters
@@ -453,6 +453,9 @@ def solve(alpha: float, eps: float, force: float = 0.0, *, velocity: float | Non
         Tolerances on V (relative) and on the surface (tube radii), in (0, 0.1].
     res : Resolution
         The coarser of the two resolutions (the result is the finer one's).
+    start : FsiSolution, optional
+        Warm start (a sweep in eps): a route-B result of the same particle, drive and ``res``;
+        the coarse continuation starts from its interface state instead of from eps = 0.
 
     Returns
     -------
@@ -488,7 +491,10 @@ def solve(alpha: float, eps: float, force: float = 0.0, *, velocity: float | Non
         raise ParameterError("force: without Poiseuille flow a force (or a velocity) must drive the particle")
     coarse = CoupledSolver(alpha, force, velocity, res, poiseuille)
     # the coarse state only needs its own discretisation accuracy; the refined solve polishes
-    state, history = coarse.continuation(eps, tol=1e-9)
+    key = (alpha, force, velocity, poiseuille, res)
+    warm = start.state if isinstance(getattr(start, "state", None), dict) and start.state.get("key") == key and \
+        start.state.get("route") == "coupled" else {}
+    state, history = coarse.continuation(eps, start=warm.get("coarse"), tol=1e-9)
     fine = CoupledSolver(alpha, force, velocity, res.finer(), poiseuille)
     fstate = fine.fixed_point(eps, _padded(state.x, coarse.M, fine.M))
     th = np.linspace(0.0, math.pi, samples)
@@ -508,6 +514,7 @@ def solve(alpha: float, eps: float, force: float = 0.0, *, velocity: float | Non
                       resolution={"order": r2.order, "h": r2.h, "modes": r2.modes, "bie_refine": r2.bie_refine,
                                   "dofs": fine.solid.X.ndof},
                       elapsed_s=time.perf_counter() - t0)
+    out.state = {"route": "coupled", "key": key, "coarse": state}
     if not out.converged and not allow_unconverged:
         raise ConvergenceError(f"fsi.coupled: tol={tol:g}/surface_tol={surface_tol:g} not reached at "
                                f"alpha={alpha:g}, eps={eps:g} (V estimate {est:.3g}, surface {surface_error:.3g}); "

@@ -74,6 +74,8 @@ class FsiSolution:
     pressure, stress : callables ``(z, rho) -> values`` in the *reference* configuration
         of the particle: solid pressure p_s and Cauchy stress components
         ``{"zz", "zrho", "rhorho", "phiphi"}`` (current frame, (2.22)); None if unavailable
+    state : the route's discrete solution (models, interface state), opaque: pass the result
+        as ``start=`` of the next solve of a sweep in eps to continue from it
     """
 
     alpha: float
@@ -98,6 +100,8 @@ class FsiSolution:
     elapsed_s: float = 0.0
     pressure: Callable | None = field(default=None, repr=False)
     stress: Callable | None = field(default=None, repr=False)
+    #: the route's converged discrete state, for a warm start (``fsi.solve(..., start=this)``)
+    state: object | None = field(default=None, repr=False, compare=False)
 
     @property
     def features(self) -> dict[str, float]:

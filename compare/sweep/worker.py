@@ -59,11 +59,18 @@ def run_batch(base_json: str, batch: Sequence[tuple[int, dict[str, Any], str]]) 
     """Worker entry point: solve each ``(index, overrides, command)`` of a batch; a point that
     fails gets its error in ``error`` instead of results (the batch goes on).  The batch's rigid
     mor points that ask only for K, D, V, dP_extra are solved together (:func:`batched`)."""
-    import warnings
+    from ..run_fsi import warm_start
 
     base = _base(base_json)
     scenes = [merge(base, overrides) for _, overrides, _ in batch]
     done = batched(scenes)
+    with warm_start():     # fsi points along eps continue from one another (compare/run_fsi.py)
+        return _rows(batch, scenes, done)
+
+
+def _rows(batch, scenes, done) -> list[dict[str, Any]]:
+    import warnings
+
     rows = []
     for (index, overrides, command), scene in zip(batch, scenes):
         row: dict[str, Any] = {"index": index, **overrides}
