@@ -17,6 +17,9 @@ from harmonic.exceptions import ContinuationError, ConvergenceError, TubeflowErr
 
 from .argv import Parser, add_solve_arguments, expand_scene_argv
 
+#: the finite-deformation figures (compare/plots_fsi.py)
+FSI_PLOTS = ("fsi-velocity", "fsi-shapes", "fsi-departure", "fsi-coated-departure", "fsi-coated-shapes",
+             "fsi-coated-mesh")
 UNITS = ("units: lengths on the tube radius; velocities on the Poiseuille centre-line speed V0; "
          "stresses on mu*V0/rho0; body force on mu*V0/rho0^2; displacements on eps*rho0")
 
@@ -38,10 +41,13 @@ def _plot_parser(sub: argparse._SubParsersAction) -> None:
                     "cell-deformation (u_r(alpha0, 0) vs gamma, Fig 4.9a), geometry (Figs 4.10, 4.12, "
                     "4.14), coated-shape (Fig 4.7); of Chapter 3 (unbounded, particle units): darcy-map "
                     "(L1 over kappa0 and gamma with lines of constant gamma_tilde, Figs 3.6 / 3.17; "
-                    "--flow shear|poiseuille), unbounded-shape (deformed cross-sections, Figs 3.3/3.15). " + UNITS)
+                    "--flow shear|poiseuille), unbounded-shape (deformed cross-sections, Figs 3.3/3.15); "
+                    "finite deformation (fsi, both routes beside the MoR; --force F: f = F without Poiseuille "
+                    "flow): fsi-velocity (Figs 2.3a/2.4a/2.7a), fsi-shapes (Figs 2.5/2.8), fsi-departure "
+                    "(Figs 2.3b/2.6/2.7b), fsi-coated-departure|shapes|mesh (Figs 4.3, 4.7, B.3). " + UNITS)
     p.add_argument("kind", choices=["deformation", "streamlines", "phase", "stress", "slip", "pressure-drop",
                                     "cell-deformation", "geometry", "coated-shape", "darcy-map",
-                                    "unbounded-shape", "sweep"],
+                                    "unbounded-shape", "sweep", *FSI_PLOTS],
                    help="which figure (sweep: a map of a tubeflow sweep results file, see below)")
     s = p.add_argument_group("plot sweep RESULTS --x X [--y Y] --z Z --kind contour|lines|phase "
                              "(compare/plots_sweep.py)")
@@ -203,6 +209,13 @@ def _cmd_plot(a: argparse.Namespace) -> int:
             figures_ch3.deformation_map(a.output, a.flow)
         else:
             figures_ch3.deformed_shapes(a.output, a.flow)
+        print(a.output)
+        return 0
+    if a.kind in FSI_PLOTS:
+        from . import plots_fsi
+
+        plots_fsi.cli_plot(a.kind, a.output, alpha=a.alpha, forces=a.force, eps=a.eps, alpha0=a.alpha0,
+                           darcy=a.darcy, slip=a.slip)
         print(a.output)
         return 0
     from . import plots

@@ -40,7 +40,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import report_cytometry, stability
+from . import report_cytometry, report_fsi, stability
 from .report_checks import Check
 from .report_checks import checks as check_all
 from .report_figures import figures as draw
@@ -114,6 +114,9 @@ def main_job(out: str = "tubeflow-report", quick: bool = False, progress: bool =
         figures = draw(tmp, rows, quick, coated=coated, fronts=fronts)
         cyto_checks, cyto_lines = report_cytometry.section(tmp, quick, progress)
         checks += cyto_checks
+        fsi_checks, fsi_lines, fsi_figures = report_fsi.section(tmp, quick, progress)   # compare/report_fsi.py
+        checks += fsi_checks
+        figures += fsi_figures
         elapsed = time.perf_counter() - t0
         payload = {"warm_up_s": warm_s, "rows": rows, "coated": coated, "unbounded": unbounded,
                    "speed_accuracy": fronts,
@@ -123,7 +126,7 @@ def main_job(out: str = "tubeflow-report", quick: bool = False, progress: bool =
                                "python": platform.python_version()}}
         (tmp / "results.json").write_text(json.dumps(_sanitize(payload), indent=1, allow_nan=False))
         (tmp / "report.md").write_text(markdown(rows, checks, figures, elapsed, quick, coated, unbounded,
-                                                fronts, stab, warm_s=warm_s, sections=cyto_lines))
+                                                fronts, stab, warm_s=warm_s, sections=cyto_lines + fsi_lines))
         if target.exists():
             old = Path(tempfile.mkdtemp(prefix=".tubeflow-old-", dir=parent))
             os.replace(target, old / "report")

@@ -42,6 +42,17 @@ COUPLED_FLOOR = 1e-8
 
 def solve_scene(scene: Scene, allow_unconverged: bool, route: str, start=None):
     """The :class:`fsi.result.FsiSolution` of ``scene`` by ``route`` (``start``: a warm start)."""
+    from fsi.continuation import StepFailure
+    from harmonic.exceptions import ContinuationError
+
+    try:
+        return _solve(scene, allow_unconverged, route, start)
+    except StepFailure as e:      # a failed step outside the continuation (route B's refined solve)
+        raise ContinuationError(f"fsi.{route}: {e} at eps={scene.eps!r} (alpha={scene.alpha!r}) after the "
+                                "continuation reached it", e.cause, math.nan) from None
+
+
+def _solve(scene: Scene, allow_unconverged: bool, route: str, start):
     import fsi
 
     if scene.coated:

@@ -164,7 +164,7 @@ def solve(alpha: float, eps: float, force: float = 0.0, *, velocity: float | Non
         prev = models[-1] if models else None
         rk = Resolution(k, res.h, res.h_particle, res.half_length)
         old = warm.get(k)
-        old = old if prev is None and old is not None and old.res == rk and hasattr(old, "history") else None
+        old = old if prev is None and old is not None and old.res == rk else None
         model = AleModel(alpha, rk, mesh=prev.mesh if prev else old.mesh if old else None, **opts)
         if old is not None:          # warm start: continue the previous point's solution in eps
             history.extend(model.continue_from(old, eps, control, finish))

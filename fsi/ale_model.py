@@ -186,7 +186,9 @@ class NewtonModel:
         pts = self.history[-3:]
         e0, x0 = pts[-1]
         if len(self.history) == 1:
-            vec.data = x0 + (eps - e0) * self.tangent
+            vec.data = x0
+            if getattr(self, "tangent", None) is not None:
+                vec.data += (eps - e0) * self.tangent
             return
         # Lagrange extrapolation through the last two or three converged points
         es = [e for e, _ in pts]
@@ -261,11 +263,11 @@ class NewtonModel:
         a sweep in eps continues its previous point instead of starting again from eps = 0."""
         self.gfu.vec.data = other.gfu.vec
         self.history = []
-        for e, v in other.history[-3:]:
+        for e, v in other.history[-3:] or [(other.eps.Get(), other.gfu.vec)]:   # (a model started by Newton)
             keep = v.CreateVector()
             keep.data = v
             self.history.append((e, keep))
-        self.tangent = other.tangent
+        self.tangent = getattr(other, "tangent", None)
         start = self.history[-1][0]
         self.eps.Set(start)
         _, steps = ramp(self.attempt, eps, start=start, start_state=self, control=control or Ramp(), finish=finish)

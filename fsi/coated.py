@@ -227,7 +227,7 @@ def solve(alpha: float | CoatedCell, eps: float, *, alpha0: float | None = None,
     state = getattr(start, "state", None)
     old = state["models"].get(res.order) if isinstance(state, dict) and state.get("route") == "coated" and \
         state.get("key") == key else None
-    if old is not None and resolution is None and hasattr(old, "history") and \
+    if old is not None and resolution is None and \
             (old.res.h, old.res.h_particle, old.res.half_length) == (res.h, res.h_particle, res.half_length):
         res = old.res                                 # warm start: the previous point's mesh
     else:
