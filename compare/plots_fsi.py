@@ -29,6 +29,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from matplotlib.ticker import NullFormatter  # noqa: E402
 
 from fsi.continuation import StepFailure  # noqa: E402
 from harmonic import validate  # noqa: E402
@@ -215,6 +216,7 @@ def departure(path: str, *, force: float = 0.0, alphas: Sequence[float] = (0.2, 
             y0 = float(np.exp(np.mean(np.log(ys)))) * 0.3
             ax.loglog(e, y0 * (e / e[0]) ** 2, "k:", lw=1, label=r"slope 2 ($\epsilon^2$)")
         ax.set_xlabel(r"$\epsilon$")
+        ax.xaxis.set_minor_formatter(NullFormatter())     # no crowded minor labels on the eps axis
         ax.legend(fontsize=7)
     a.set_ylabel(r"$|\mathcal{V} - \mathcal{V}^{(0)}|$")
     a.set_title(r"(a) velocity: departure from the MoR")

@@ -183,6 +183,7 @@ def _figure(path: Path, dep: dict) -> None:
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    import matplotlib.ticker
 
     e = np.asarray(dep["eps"])
     fig, ax = plt.subplots(figsize=(5.2, 4.0), constrained_layout=True)
@@ -191,6 +192,7 @@ def _figure(path: Path, dep: dict) -> None:
     ref = np.abs(dep["dV"])[0] * (e / e[0]) ** 2
     ax.loglog(e, 0.5 * ref, "k:", label=r"slope 2 ($\epsilon^2$)")
     ax.set_xlabel(r"$\epsilon$")
+    ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
     ax.set_ylabel("departure from the leading order")
     ax.legend(fontsize=8)
     ax.set_title(rf"fsi route B vs the MoR, $\alpha$ = {dep['alpha']:g}, f = 0, Poiseuille", fontsize=9)

@@ -27,6 +27,7 @@ import contextvars
 import dataclasses
 import math
 import time
+from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
@@ -220,3 +221,15 @@ def _chain_key(scene: Scene, route: str) -> tuple:
     d.pop("samples")
     d.pop("sample_phi")
     return (route, *sorted((k, repr(v)) for k, v in d.items()))
+
+
+def chain_batch(base: Mapping[str, Any], grids) -> int | None:
+    """The batch size of a sweep that keeps each eps chain together: the number of eps values
+    when the scene's method is ``ale``/``coupled`` (or ``auto``) and eps is the last (fastest)
+    grid; None otherwise (the sweep's default)."""
+    from .options import value
+
+    methods_ = {value(base, "method")} | {v for g in grids if g.key == "method" for v in g.values}
+    if not grids or grids[-1].key != "eps" or not methods_ & {"ale", "coupled", "auto"}:
+        return None
+    return len(grids[-1].values)

@@ -33,7 +33,9 @@ def solve(alpha: float, eps: float, force: float = 0.0, *, route: str = "ale", *
     route : {"ale", "coupled"}
         Which model (see the module docstring).
     **options :
-        Passed to the route's ``solve`` (``velocity``, ``poiseuille``, ``tol``, ...).
+        Passed to the route's ``solve`` (``velocity``, ``poiseuille``, ``tol``, ...; every route
+        takes ``start=``, a previous result of the same scene at another eps: the warm start of
+        a sweep in eps, see :attr:`fsi.result.FsiSolution.state`).
     """
     if route == "ale" and (options.get("darcy") is not None or getattr(alpha, "coated", False)):
         from . import coated  # the hydrogel-coated cell (Chapter 4): fsi.coated

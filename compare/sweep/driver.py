@@ -224,6 +224,10 @@ def sweep(base: Mapping[str, Any], grids: Sequence[Grid], output: str | Path, *,
         done = {i: r for i, r in done.items() if not r.get("error")}
     n_todo = total - len(done)
     nworkers = max(1, int(workers if workers is not None else (os.cpu_count() or 1)))
+    if batch is None:     # an fsi sweep over eps (the last grid): one eps chain per batch, warm-started
+        from ..run_fsi import chain_batch
+
+        batch = chain_batch(base, grids)
     plan = _Plan(base, overrides, done, batch if batch is not None else default_batch(n_todo, nworkers))
     if plan.size < 1:
         raise SweepError(f"--batch must be >= 1, got {plan.size}")
