@@ -31,13 +31,16 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.ticker import NullFormatter  # noqa: E402
 
-from fsi.continuation import StepFailure  # noqa: E402
+from fsi.continuation import Ramp, StepFailure  # noqa: E402
 from harmonic import validate  # noqa: E402
 from harmonic.exceptions import ContinuationError, ConvergenceError, ParameterError  # noqa: E402
 
 #: tolerances of the figure's solves: route B at its default, route A at the seed's plotting accuracy
 TOL = {"coupled": 1e-6, "ale": 1e-4}
 MARK = {"coupled": "s", "ale": "o"}
+#: route A's continuation in the figures: give up at steps below 0.01 (the point where the model
+#: stops is then found to 0.01 in eps instead of 1e-3, at a fraction of the failed Newton solves)
+FIGURE_RAMP = Ramp(max_step=0.1, min_step=0.01)
 ROUTE_LABEL = {"coupled": "fsi route B (bie + FE)", "ale": "fsi route A (ALE FEM)"}
 
 
@@ -92,7 +95,8 @@ def eps_chain(alpha: float, eps: Sequence[float], route: str = "coupled", *, for
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore")        # the crease warning: the figure shows the shape
                 prev = fsi.solve(alpha, e, force, route=route, poiseuille=poiseuille,
-                                 tol=TOL[route] if tol is None else tol, surface_tol=surface_tol, start=prev)
+                                 tol=TOL[route] if tol is None else tol, surface_tol=surface_tol, start=prev,
+                                 **({"control": FIGURE_RAMP} if route == "ale" else {}))
         except ContinuationError as err:
             c.stopped = f"{err.cause} after eps={err.eps_reached:.3g}"
             break

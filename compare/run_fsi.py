@@ -184,10 +184,13 @@ def auto_choice(scene: Scene) -> tuple[str, str]:
 def run_auto_fsi(scene: Scene, allow_unconverged: bool, t0: float) -> dict[str, Any]:
     """The ``auto`` runner at finite eps (:func:`auto_choice`)."""
     from harmonic import methods
+    from harmonic.exceptions import ParameterError
 
     choice, reason = auto_choice(scene)
-    if choice == "coupled" and scene.tol < COUPLED_FLOOR:
-        reason += f" (tol {scene.tol:g} is below its certified floor ~{COUPLED_FLOOR:g}: give --tol)"
+    if scene.tol < COUPLED_FLOOR and not allow_unconverged:
+        raise ParameterError(f"tol: at finite eps no route certifies tol={scene.tol:g} at a cost auto would pick "
+                             f"(route B reaches about {COUPLED_FLOOR:g} on V); give --tol >= {COUPLED_FLOOR:g}, or "
+                             "--method ale with --allow-unconverged")
     sc = dataclasses.replace(scene, method=choice)
     out = methods.get(choice).run(sc, allow_unconverged, t0)
     out.update(choice=choice, reason=reason, method="auto")

@@ -71,6 +71,9 @@ def test_auto_at_finite_eps_is_the_finite_answer(routes, capsys):
     assert r["prediction"]["V"] == pytest.approx(V0, rel=1e-12) and abs(r["V"] - V0) > 1e-4
     rc, _, err = cli(capsys, "solve", "--method", "auto", "--shape", "prolate", "--aspect", "1.2", *POINT)
     assert rc == 2 and err.startswith("tubeflow: error: eps:") and err.count("\n") == 1
+    # the library's default tol (1e-10) is not certified at finite eps: said, not attempted
+    rc, _, err = cli(capsys, "solve", "--method", "auto", *POINT)
+    assert rc == 2 and err.startswith("tubeflow: error: tol: at finite eps") and err.count("\n") == 1
     # eps = 0 is the rigid answer, chosen as before
     assert _json(capsys, "--method", "auto", "--alpha", "0.6", "--eps", "0", "--tol", "1e-8")["choice"] == "mor"
 
