@@ -148,7 +148,8 @@ def _coated() -> dict:
         times.append(t)
     rows = [{"eps": s.eps, "V": s.V, "V_mor": s.prediction.V, "cell_pressure": s.cell_pressure,
              "cell_pressure_mor": s.prediction_cell_pressure, "estimate_V": s.error_estimate,
-             "estimate_cell_pressure": s.estimates.get("cell_pressure", math.nan), **s.departures(),
+             "estimate_cell_pressure": s.estimates.get("cell_pressure", math.nan),
+             **{f"departure_{k}": v for k, v in s.departures().items()},
              "aspect_ratio": s.aspect_ratio, "time_s": t} for s, t in zip(sols, times)]
     return {"cell": COATED, "rows": rows, "order_V": _orders(COATED_EPS, [r["V"] - r["V_mor"] for r in rows])[0],
             "order_cell_pressure": _orders(COATED_EPS, [r["cell_pressure"] - r["cell_pressure_mor"] for r in rows])[0]}
@@ -265,7 +266,7 @@ def section(folder: Path, quick: bool = False, progress: bool = True) -> tuple[l
               "| eps | V | V (MoR) | p_c | p_c (MoR) | outer surface dep. | cell surface dep. | est. V | time (s) |",
               "|---|---|---|---|---|---|---|---|---|"]
     lines += [f"| {r['eps']:g} | {r['V']:.8f} | {r['V_mor']:.8f} | {r['cell_pressure']:.6f} | "
-              f"{r['cell_pressure_mor']:.6f} | {r['outer']:.2e} | {r.get('inner', math.nan):.2e} | "
+              f"{r['cell_pressure_mor']:.6f} | {r['departure_outer']:.2e} | {r.get('departure_inner', math.nan):.2e} | "
               f"{r['estimate_V']:.1e} | {r['time_s']:.1f} |" for r in coated["rows"]]
     lines += ["", f"Observed order of V's departure {coated['order_V']:.2f}, of p_c's "
               f"{coated['order_cell_pressure']:.2f} (p_c has a first-order correction the MoR leaves out).", "",
