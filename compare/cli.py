@@ -81,7 +81,9 @@ def _plot_parser(sub: argparse._SubParsersAction) -> None:
                         "streamlines -107.7 -39.3 100.3; stress -107.7 -39.3 31, the seed's values at alpha 0.6)")
     p.add_argument("--eps", type=float, action="extend", nargs="+", default=None,
                    help="strain parameter(s) eps for deformed shapes (default: deformation 0.08 0.2 0.4; "
-                        "phase insets 0.1; coated-shape 0.03 0.06 0.09)")
+                        "phase insets 0.1; coated-shape 0.03 0.06 0.09; fsi-shapes 0.08 0.2 0.3, with --force "
+                        "0.1 0.4 0.7; fsi-velocity 0.05 0.1 0.2; fsi-departure 0.0125 ... 0.4; fsi-coated-* "
+                        "0.01 ... 0.09)")
     p.add_argument("--order", type=int, default=0, choices=[0, 1],
                    help="streamlines: leading order (0, default) or the first-order correction (1)")
     p.add_argument("--frame", default="lab", choices=["lab", "particle"],

@@ -153,7 +153,7 @@ def velocity(path: str, *, force: float = 0.0, eps: Sequence[float] = (0.05, 0.1
     a.plot(grid, V0, "k-", lw=1.4, label=r"MoR $\mathcal{V}^{(0)}$ (leading order)")
     a.plot(grid, Vm, "k-.", lw=1, label="Murata (unbounded, j = 1)")
     near = grid >= 0.5
-    a.plot(grid[near], Vbb[near], "k--", lw=1, label="Bungay & Brenner (near contact)")
+    a.plot(grid[near], Vbb[near], "--", color="0.5", lw=1.2, label="Bungay & Brenner (near contact)")
     chains: dict = {}
     for route, which in (("coupled", alphas), ("ale", ale_alphas)):
         for al in which:
@@ -165,11 +165,22 @@ def velocity(path: str, *, force: float = 0.0, eps: Sequence[float] = (0.05, 0.1
                 x, y = zip(*pts)
                 a.plot(x, y, MARK[route], color=f"C{k}", mfc="none" if route == "ale" else f"C{k}", ms=7,
                        label=rf"{ROUTE_LABEL[route]}, $\epsilon$ = {e:g}")
+    # inset (as the seed's): V against eps at the first route-A radius, where the markers overlap
+    al = (list(ale_alphas) or list(alphas))[0]
+    ins = a.inset_axes([0.6, 0.58, 0.37, 0.37])
+    for route in ("coupled", "ale"):
+        c = chains.get((route, al))
+        if c is not None and c.solutions:
+            ins.plot(c.eps, c.V, MARK[route] + ("-" if route == "coupled" else ""), color="k",
+                     mfc="none" if route == "ale" else "k", ms=5)
+            ins.axhline(c.solutions[0].prediction.V, color="k", lw=1)
+    ins.set_title(rf"$\alpha$ = {al:g}: $\mathcal{{V}}$ vs $\epsilon$ (line: MoR)", fontsize=7)
+    ins.tick_params(labelsize=6)
     a.set_xlabel(r"particle radius $\alpha$")
     a.set_ylabel(r"particle velocity $\mathcal{V}$")
     a.set_title(r"(a) $\mathcal{V}$ against $\alpha$")
     a.set_ylim(0.0, max(1.02, float(np.nanmax(V0)) * 1.05) if poiseuille else None)
-    a.legend(fontsize=7)
+    a.legend(fontsize=7, loc="lower left")
     for k, al in enumerate(chain_alphas):
         c = chains.get(("coupled", al)) if set(chain_eps) <= set(eps) else None
         c = c or eps_chain(al, chain_eps, "coupled", force=force, poiseuille=poiseuille)
@@ -240,7 +251,8 @@ def shapes(path: str, *, alpha: float = 0.6, force: float = 0.0, eps: Sequence[f
     """Figs 2.5 / 2.8 (and 2.4b): one panel per eps -- the undeformed particle (black), the
     MoR's ``alpha e_r + eps u^(0)`` (coloured line), route B (dashed) and route A (circles)."""
     poiseuille, drive = _drive(force)
-    eps = sorted(eps or ((0.08, 0.2, 0.4) if poiseuille else (0.1, 0.4, 0.7)))
+    # the seed's Fig 2.5 has eps = 0.4: beyond where both routes stop here (route A ~0.36 at alpha 0.6)
+    eps = sorted(eps or ((0.08, 0.2, 0.3) if poiseuille else (0.1, 0.4, 0.7)))
     chains = {r: eps_chain(alpha, eps, r, force=force, poiseuille=poiseuille) for r in ("coupled", "ale")}
     fig, axes = plt.subplots(1, len(eps), figsize=(4.3 * len(eps), 3.4), squeeze=False, constrained_layout=True)
     t = np.linspace(0.0, 2 * np.pi, 361)

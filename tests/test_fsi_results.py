@@ -140,14 +140,17 @@ def test_warm_started_ale_and_coated(routes):
 def test_method_ale_coated_cell_json(capsys):
     """--method ale takes the coated scene (fsi.coated): the coated MoR beside it, the cell's
     surface in the samples, the coating's validity; at small eps within O(eps^2) of the MoR."""
+    import mor
+
     r = _json(capsys, "--method", "ale", "--alpha", "0.6", "--alpha0", "0.4", "--darcy", "0.0031622776601683794",
               "--slip", "1", "--eps", "0.02", "--tol", "1e-4", "--sample", "0.5")
     assert r["route"] == "ale" and r["converged"] and r["alpha0"] == 0.4 and r["slip"] == 1.0
     assert r["K"] is None and r["coating_validity"]["thickness"] == pytest.approx(0.2)
     assert set(r["estimates"]) == {"V", "surface", "cell_pressure", "dP_extra", "aspect_ratio"}
     p = r["prediction"]
-    # V^(0) is the coated MoR's; V departs from it like eps^2 (coefficient ~0.5 at this cell)
-    assert 1e-6 < p["dV"] < 0.02**2 and p["dx"] < 0.02 ** 2 * 2 and p["dx_inner"] < 0.02**2 * 2
+    # V^(0) is the coated MoR's (the order of the departure: test_warm_started_ale_and_coated)
+    assert p["V"] == pytest.approx(mor.solve(0.6, alpha0=0.4, darcy=10**-2.5, slip=1.0, tol=1e-10).V, rel=1e-12)
+    assert 1e-6 < p["dV"] < 0.02**2 and 0 < p["dx_inner"] and 0 < p["dx"]
     row = r["samples"][0]
     assert math.hypot(row["z_inner"] - row["z_inner_prediction"], row["rho_inner"] - row["rho_inner_prediction"]) \
         <= p["dx_inner"] * (1 + 1e-9)
