@@ -223,10 +223,10 @@ def solve(alpha: float | CoatedCell, eps: float, *, alpha0: float | None = None,
     surface_tol = validate.tolerance(surface_tol, "surface_tol")
     samples = validate.integer("samples", samples, 9, 4097)
     res = resolution or resolution_for(tol, cell.alpha, cell.alpha0, eps)
-    key = (cell.alpha, cell.alpha0, cell.darcy, cell.slip, cell.poisson)
+    same = (cell.alpha, cell.alpha0, cell.darcy, cell.slip, cell.poisson)      # the cell a warm start needs
     state = getattr(start, "state", None)
     old = state["models"].get(res.order) if isinstance(state, dict) and state.get("route") == "coated" and \
-        state.get("key") == key else None
+        state.get("key") == same else None
     if old is not None and resolution is None and \
             (old.res.h, old.res.h_particle, old.res.half_length) == (res.h, res.h_particle, res.half_length):
         res = old.res                                 # warm start: the previous point's mesh
@@ -278,7 +278,7 @@ def solve(alpha: float | CoatedCell, eps: float, *, alpha0: float | None = None,
     out = _result(model, cell, history=history, tol=tol, surface_tol=surface_tol, theta=theta, t0=t0, estimates=est,
                   warn=True)
     out.resolution["estimate_from_order"] = partner["order"] if partner is not None else math.nan
-    out.state = {"route": "coated", "key": key, "models": models}
+    out.state = {"route": "coated", "key": same, "models": models}
     if out.checks["min_stretch"] < CREASE_STRETCH:
         warnings.warn(f"fsi.coated: the coating is squeezed to a principal stretch {out.checks['min_stretch']:.3f} "
                       f"< {CREASE_STRETCH} (alpha={cell.alpha!r}, alpha0={cell.alpha0!r}, eps={eps!r}): an "
