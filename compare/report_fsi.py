@@ -108,18 +108,22 @@ def _departure(eps) -> dict:
     from .plots_fsi import eps_chain
 
     c = eps_chain(POINT["alpha"], eps, "coupled", tol=1e-6)
-    return {"alpha": c.alpha, "eps": c.eps.tolist(), "dV": c.dV.tolist(), "dx": c.dx.tolist(),
+    return {"chain": c, "alpha": c.alpha, "eps": c.eps.tolist(), "dV": c.dV.tolist(), "dx": c.dx.tolist(),
             "estimates": [s.error_estimate for s in c.solutions], "order_V": _orders(c.eps, c.dV),
             "order_surface": _orders(c.eps, c.dx), "stopped": c.stopped}
 
 
-def _second_order(alphas) -> dict:
-    """V^(2)(alpha) by Richardson over eps = 0.05, 0.1 (d = (V - V0)/eps^2 = V2 + V3 eps + ...)."""
-    from .plots_fsi import eps_chain
+def _second_order(alphas, known) -> dict:
+    """V^(2)(alpha) by Richardson over eps = 0.05, 0.1 (d = (V - V0)/eps^2 = V2 + V3 eps + ...);
+    ``known``: a chain already solved (the departure's), whose eps = 0.05, 0.1 points are reused."""
+    from .plots_fsi import Chain, eps_chain
 
     rows = []
     for a in alphas:
-        c = eps_chain(a, (0.05, 0.1), "coupled", tol=1e-6)
+        if a == known.alpha and {0.05, 0.1} <= set(known.eps):
+            c = Chain(a, "coupled", 0.0, True, [s for s in known.solutions if s.eps in (0.05, 0.1)])
+        else:
+            c = eps_chain(a, (0.05, 0.1), "coupled", tol=1e-6)
         if len(c.solutions) < 2:
             rows.append({"alpha": a, "V2": math.nan, "stopped": c.stopped})
             continue
@@ -213,13 +217,14 @@ def section(folder: Path, quick: bool = False, progress: bool = True) -> tuple[l
     folder = Path(folder)
     dep = _departure(DEPARTURE_EPS[1:] if quick else DEPARTURE_EPS)
     if quick:       # the smoke run: route B's departure alone (a few seconds)
+        dep.pop("chain")
         elapsed = time.perf_counter() - t0
         _figure(folder / FIGURE, dep)
         return _departure_checks(dep), ["", "## Finite deformation (fsi)", "",
                                         f"Quick run ({elapsed:.1f} s): route B's departure from the MoR only.", ""] + \
             _departure_lines(dep), [FIGURE]
     point, trade = _point(quick)
-    v2 = _second_order(V2_ALPHAS)
+    v2 = _second_order(V2_ALPHAS, dep.pop("chain"))
     coated = _coated()
     elapsed = time.perf_counter() - t0
     _figure(folder / FIGURE, dep)
