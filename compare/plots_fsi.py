@@ -281,7 +281,8 @@ def shapes(path: str, *, alpha: float = 0.6, force: float = 0.0, eps: Sequence[f
         ax.set_xlabel("z")
         ax.set_ylabel(r"$\rho$")
         ax.set_title(rf"$\epsilon$ = {e:g}" + ("\n" + "; ".join(notes) if notes else ""), fontsize=9)
-        ax.legend(fontsize=6, loc="lower center")
+    handles, labels = max((ax.get_legend_handles_labels() for ax in axes[0]), key=lambda hl: len(hl[0]))
+    fig.legend(handles, labels, loc="outside lower center", ncol=4, fontsize=8)
     fig.suptitle(rf"Deformed particle, $\alpha$ = {alpha:g}, {drive}: both fsi routes beside the MoR")
     _save(fig, path)
     return chains
