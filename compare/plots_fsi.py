@@ -232,6 +232,7 @@ def departure(path: str, *, force: float = 0.0, alphas: Sequence[float] = (0.2, 
             ax.loglog(e, y0 * (e / e[0]) ** 2, "k:", lw=1, label=r"slope 2 ($\epsilon^2$)")
         ax.set_xlabel(r"$\epsilon$")
         ax.xaxis.set_minor_formatter(NullFormatter())     # no crowded minor labels on the eps axis
+        ax.set_xticks(sorted(eps), [f"{x:g}" for x in sorted(eps)])
         ax.legend(fontsize=7)
     a.set_ylabel(r"$|\mathcal{V} - \mathcal{V}^{(0)}|$")
     a.set_title(r"(a) velocity: departure from the MoR")

@@ -1,7 +1,8 @@
 """The main job's finite-deformation section (:mod:`fsi`: both routes, the coated cell).
 
 Computed by :func:`section` for :mod:`compare.report` (its checks join the report's; its lines
-go before the figures; ``fsi.json`` and ``fsi_departure.png`` in the report folder):
+go before the figures; ``fsi.json``, ``fsi_departure.png`` and ``fsi_speed_accuracy.png`` in the
+report folder):
 
 - one point (alpha = 0.6, eps = 0.1, Poiseuille, f = 0) by route A (``ale``, the seed's ALE
   model) and route B (``coupled``, bie + FE): V and the surface, their agreement against the
@@ -33,6 +34,7 @@ from pathlib import Path
 import numpy as np
 
 FIGURE = "fsi_departure.png"
+TRADE_FIGURE = "fsi_speed_accuracy.png"
 POINT = dict(alpha=0.6, eps=0.1)
 DEPARTURE_EPS = (0.0125, 0.025, 0.05, 0.1)
 V2_ALPHAS = (0.5, 0.6, 0.7)
@@ -198,9 +200,36 @@ def _figure(path: Path, dep: dict) -> None:
     ax.loglog(e, 0.5 * ref, "k:", label=r"slope 2 ($\epsilon^2$)")
     ax.set_xlabel(r"$\epsilon$")
     ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
+    ax.set_xticks(e, [f"{x:g}" for x in e])
     ax.set_ylabel("departure from the leading order")
     ax.legend(fontsize=8)
     ax.set_title(rf"fsi route B vs the MoR, $\alpha$ = {dep['alpha']:g}, f = 0, Poiseuille", fontsize=9)
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+
+
+def _trade_figure(path: Path, trade: dict, point: dict) -> None:
+    """Error against the other route's finest answer vs warm time, both routes."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(5.2, 4.0), constrained_layout=True)
+    for route, mark in (("ale", "o-"), ("coupled", "s-")):
+        pts = [p for p in trade[route] if math.isfinite(p["time_s"])]
+        name = "route A (ale)" if route == "ale" else "route B (coupled)"
+        ax.loglog([p["time_s"] for p in pts], [p["error"] for p in pts], mark,
+                  label=f"{name}: error vs the other route's finest")
+        est = [(p["time_s"], p["error_estimate"]) for p in pts if math.isfinite(p["error_estimate"])]
+        if est:
+            ax.loglog(*zip(*est), mark[0], mfc="none", ms=10, color=ax.lines[-1].get_color(), label="its own estimate")
+    ax.set_xlabel("warm wall time (s)")
+    ax.set_ylabel(r"relative error of $\mathcal{V}$")
+    ax.legend(fontsize=7)
+    ax.grid(True, which="both", alpha=0.2)
+    ax.set_title(rf"Speed-accuracy, finite deformation: $\alpha$ = {point['alpha']:g}, $\epsilon$ = {point['eps']:g}, "
+                 "f = 0", fontsize=9)
     fig.savefig(path, dpi=130)
     plt.close(fig)
 
@@ -228,6 +257,7 @@ def section(folder: Path, quick: bool = False, progress: bool = True) -> tuple[l
     coated = _coated()
     elapsed = time.perf_counter() - t0
     _figure(folder / FIGURE, dep)
+    _trade_figure(folder / TRADE_FIGURE, trade, point)
     (folder / "fsi.json").write_text(json.dumps(_sanitize({"point": point, "speed_accuracy": trade, "departure": dep,
                                                            "second_order": v2, "coated": coated,
                                                            "elapsed_s": elapsed}), indent=1, allow_nan=False))
@@ -285,4 +315,4 @@ def section(folder: Path, quick: bool = False, progress: bool = True) -> tuple[l
             est = "-" if not math.isfinite(p["error_estimate"]) else f"{p['error_estimate']:.1e}"
             lines.append(f"| {route} | {p['setting']} | {p['error']:.1e} | {est} | {p['reference_estimate']:.1e} | "
                          f"{p['time_s']:.2f} |")
-    return checks, lines, [FIGURE]
+    return checks, lines, [FIGURE, TRADE_FIGURE]
