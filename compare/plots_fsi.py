@@ -167,20 +167,21 @@ def velocity(path: str, *, force: float = 0.0, eps: Sequence[float] = (0.05, 0.1
                        label=rf"{ROUTE_LABEL[route]}, $\epsilon$ = {e:g}")
     # inset (as the seed's): V against eps at the first route-A radius, where the markers overlap
     al = (list(ale_alphas) or list(alphas))[0]
-    ins = a.inset_axes([0.6, 0.58, 0.37, 0.37])
+    ins = a.inset_axes([0.47, 0.1, 0.36, 0.34])          # below the curves, beside the legend
     for route in ("coupled", "ale"):
         c = chains.get((route, al))
         if c is not None and c.solutions:
             ins.plot(c.eps, c.V, MARK[route] + ("-" if route == "coupled" else ""), color="k",
-                     mfc="none" if route == "ale" else "k", ms=5)
+                     mfc="none" if route == "ale" else "k", ms=9 if route == "ale" else 4)
             ins.axhline(c.solutions[0].prediction.V, color="k", lw=1)
-    ins.set_title(rf"$\alpha$ = {al:g}: $\mathcal{{V}}$ vs $\epsilon$ (line: MoR)", fontsize=7)
+    ins.set_title(rf"$\alpha$ = {al:g}: $\mathcal{{V}}$ vs $\epsilon$ (B squares, A circles; line: MoR)",
+                  fontsize=7)
     ins.tick_params(labelsize=6)
     a.set_xlabel(r"particle radius $\alpha$")
     a.set_ylabel(r"particle velocity $\mathcal{V}$")
     a.set_title(r"(a) $\mathcal{V}$ against $\alpha$")
     a.set_ylim(0.0, max(1.02, float(np.nanmax(V0)) * 1.05) if poiseuille else None)
-    a.legend(fontsize=7, loc="lower left")
+    a.legend(fontsize=6, loc="lower left")
     for k, al in enumerate(chain_alphas):
         c = chains.get(("coupled", al)) if set(chain_eps) <= set(eps) else None
         c = c or eps_chain(al, chain_eps, "coupled", force=force, poiseuille=poiseuille)
