@@ -330,6 +330,8 @@ def cli_plot(kind: str, path: str, *, alpha: float = 0.6, forces=None, eps=None,
     force = validate.real("force", forces[0]) if forces else 0.0
     if eps is not None:
         eps = [validate.interval("eps", e, 0.0, math.inf) for e in eps]
+    if darcy is not None and kind in ("fsi-departure", "fsi-shapes"):     # the coated cell's versions
+        kind = kind.replace("fsi-", "fsi-coated-")
     if kind in COATED_KINDS:
         if force != 0.0:
             raise ParameterError("force: a coated cell is force free in this model (Chapter 4)")
@@ -338,7 +340,7 @@ def cli_plot(kind: str, path: str, *, alpha: float = 0.6, forces=None, eps=None,
     for name, v in (("darcy", darcy), ("slip", slip)):
         if v is not None:
             raise ParameterError(f"{name}: plot {kind} is the elastic particle's (the coated cell: "
-                                 + ", ".join(COATED_KINDS) + ")")
+                                 + ", ".join(COATED_KINDS) + "; fsi-departure and fsi-shapes with --darcy)")
     if kind == "fsi-velocity":
         velocity(path, force=force, **({"eps": eps} if eps else {}))
     elif kind == "fsi-departure":
