@@ -13,13 +13,13 @@ report folder):
 - the second-order velocity ``V^(2) ~ lim (V - V^(0))/eps^2`` (Richardson over eps = 0.05, 0.1,
   route B) at alpha = 0.5, 0.6, 0.7, and where it changes sign (the seed, Fig 2.4a: V falls
   with eps for alpha <= 0.6 and rises near contact);
-- the coated cell (alpha1 = 0.6, alpha0 = 0.4, kappa0 = 10^-5/2, gamma = 1) at eps = 0.025, 0.05
+- the coated cell (alpha1 = 0.6, alpha0 = 0.4, kappa0 = 10^-5/2, gamma = 1) at eps = 0.0125 ... 0.05
   by route A beside the coated MoR: V, p_c, both surfaces, the observed order of V's departure;
 - the speed-accuracy trade of both routes at the first point: each route over a short ladder of
   resolutions, its error against the *other* route's finest answer and its warm wall time.
 
-Nothing is cached: every number is solved in the run (about 40 s on two idle cores; the
-report states the section's own time).
+Nothing is cached: every number is solved in the run (measured: 33 s at a load average of 4 on
+the two cores, 95 s at 8; the report states the section's own time).
 """
 
 from __future__ import annotations
@@ -39,7 +39,7 @@ POINT = dict(alpha=0.6, eps=0.1)
 DEPARTURE_EPS = (0.0125, 0.025, 0.05, 0.1)
 V2_ALPHAS = (0.5, 0.6, 0.7)
 COATED = dict(alpha=0.6, alpha0=0.4, darcy=10**-2.5, slip=1.0)
-COATED_EPS = (0.025, 0.05)
+COATED_EPS = (0.0125, 0.025, 0.05)
 
 
 def _timed(fn):
@@ -157,8 +157,8 @@ def _coated() -> dict:
              "estimate_cell_pressure": s.estimates.get("cell_pressure", math.nan),
              **{f"departure_{k}": v for k, v in s.departures().items()},
              "aspect_ratio": s.aspect_ratio, "time_s": t} for s, t in zip(sols, times)]
-    return {"cell": COATED, "rows": rows, "order_V": _orders(COATED_EPS, [r["V"] - r["V_mor"] for r in rows])[0],
-            "order_cell_pressure": _orders(COATED_EPS, [r["cell_pressure"] - r["cell_pressure_mor"] for r in rows])[0]}
+    return {"cell": COATED, "rows": rows, "order_V": _orders(COATED_EPS, [r["V"] - r["V_mor"] for r in rows]),
+            "order_cell_pressure": _orders(COATED_EPS, [r["cell_pressure"] - r["cell_pressure_mor"] for r in rows])}
 
 
 def _departure_checks(dep: dict) -> list:
@@ -272,9 +272,10 @@ def section(folder: Path, quick: bool = False, progress: bool = True) -> tuple[l
               0.0 if math.isfinite(v2["sign_change_alpha"]) else 1.0, 0.0,
               f"V^(2) = 0 near alpha {v2['sign_change_alpha']:.3f} (fsi.studies, route A: 0.631; the seed: "
               "between 0.6 and 0.7)"),
-        Check("fsi: coated V departs from the coated MoR like eps^2", abs(coated["order_V"] - 2) <= 0.25,
-              abs(coated["order_V"] - 2), 0.25, f"observed order {coated['order_V']:.3f} (eps "
-              f"{COATED_EPS[0]:g} -> {COATED_EPS[1]:g}, route A)"),
+        Check("fsi: coated V departs from the coated MoR like eps^2", abs(coated["order_V"][0] - 2) <= 0.15,
+              abs(coated["order_V"][0] - 2), 0.15, f"|observed order - 2|, order {coated['order_V'][0]:.3f} (eps "
+              f"{COATED_EPS[0]:g} -> {COATED_EPS[1]:g}, route A; {coated['order_V'][1]:.3f} from "
+              f"{COATED_EPS[1]:g} to {COATED_EPS[2]:g}: the eps^3 term)"),
     ]
     lines = ["", "## Finite deformation (fsi: both routes, the coated cell)", "",
              f"Section time {elapsed:.1f} s (every solve in this run; route B = bie on the deformed shape + a "
@@ -303,8 +304,9 @@ def section(folder: Path, quick: bool = False, progress: bool = True) -> tuple[l
     lines += [f"| {r['eps']:g} | {r['V']:.8f} | {r['V_mor']:.8f} | {r['cell_pressure']:.6f} | "
               f"{r['cell_pressure_mor']:.6f} | {r['departure_outer']:.2e} | {r.get('departure_inner', math.nan):.2e} | "
               f"{r['estimate_V']:.1e} | {r['time_s']:.1f} |" for r in coated["rows"]]
-    lines += ["", f"Observed order of V's departure {coated['order_V']:.2f}, of p_c's "
-              f"{coated['order_cell_pressure']:.2f} (p_c has a first-order correction the MoR leaves out).", "",
+    lines += ["", "Observed orders of V's departure " + ", ".join(f"{o:.2f}" for o in coated["order_V"])
+              + "; of p_c's " + ", ".join(f"{o:.2f}" for o in coated["order_cell_pressure"])
+              + " (p_c's departure is not O(eps^2): its first-order correction is not zero).", "",
               "**Speed-accuracy trade, finite deformation** (alpha 0.6, eps 0.1): each route's V against the *other* "
               "route's finest answer (whose own estimate is the floor of the measured error), warm wall time "
               "(NGSolve and the compiled kernels already loaded).", "",
