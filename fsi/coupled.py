@@ -350,7 +350,7 @@ def _solution(level: _Level, theta: np.ndarray, history: list, t0: float, restor
 def solve(alpha: float, eps: float, force: float = 0.0, *, velocity: float | None = None,
           poiseuille: bool = True, tol: float = 1e-6, surface_tol: float = 1e-4, res: Resolution = Resolution(),
           refinements: int = 2, control: Ramp | None = None, allow_unconverged: bool = False,
-          samples: int = 201):
+          samples: int = 201, start=None):
     """Finite-deformation elastic particle on the tube axis by route B (bie + FE, no fluid mesh).
 
     Parameters
@@ -366,13 +366,16 @@ def solve(alpha: float, eps: float, force: float = 0.0, *, velocity: float | Non
     tol, surface_tol : float
         Tolerances on V (relative) and on the surface (tube radii), in (0, 0.1].
     res : Resolution
-        The first resolution: continued in eps from the undeformed particle.
+        The first resolution: continued in eps from the undeformed particle (or from ``start``).
     refinements : int
         At most this many refinements of every resolution at once (:meth:`Resolution.finer`:
         order + 1, smaller elements, more series terms, finer bie panels), each started from
         the previous level's state, by the one refinement driver :func:`harmonic.refine.refine`.
     control : fsi.continuation.Ramp, optional
         Step control of the continuation in eps (default steps up to 0.2).
+    start : FsiSolution, optional
+        Warm start (a sweep in eps): a route-B result of the same particle, drive and ``res``;
+        the first level's continuation starts from its interface state instead of from eps = 0.
 
     Returns
     -------
@@ -412,11 +415,15 @@ def solve(alpha: float, eps: float, force: float = 0.0, *, velocity: float | Non
     nan = float("nan")
     unconverged = dict(error_estimate=nan, surface_error=nan, converged=False, tol=tol, surface_tol=surface_tol)
 
-    def ramped(r: Resolution) -> tuple[CoupledSolver, CoupledState]:
-        """Level ``r`` continued in eps from the undeformed particle (the ramp's steps up to a
-        failure are on the ContinuationError: err.history)."""
+    key = (alpha, force, velocity, poiseuille, res)
+    warm = start.state if isinstance(getattr(start, "state", None), dict) and start.state.get("key") == key and \
+        start.state.get("route") == "coupled" else {}
+
+    def ramped(r: Resolution, begin: CoupledState | None = None) -> tuple[CoupledSolver, CoupledState]:
+        """Level ``r`` continued in eps from the undeformed particle or from ``begin`` (the
+        ramp's steps up to a failure are on the ContinuationError: err.history)."""
         sv = CoupledSolver(alpha, force, velocity, r, poiseuille)
-        state, steps = sv.continuation(eps, tol=1e-9, control=control, finish=lambda st, e: _solution(
+        state, steps = sv.continuation(eps, start=begin, tol=1e-9, control=control, finish=lambda st, e: _solution(
             _Level(sv, st), theta, [], t0, restore=True, **unconverged))
         history.extend(steps)
         return sv, state
@@ -424,7 +431,7 @@ def solve(alpha: float, eps: float, force: float = 0.0, *, velocity: float | Non
     def solve_level(r: Resolution) -> _Level:
         if not levels:
             # the first level only needs its own discretisation accuracy; the finer ones polish
-            sv, state = ramped(r)
+            sv, state = ramped(r, warm.get("coarse"))
         else:
             prev = levels[-1]
             sv = CoupledSolver(alpha, force, velocity, r, poiseuille)
@@ -457,6 +464,7 @@ def solve(alpha: float, eps: float, force: float = 0.0, *, velocity: float | Non
     out = _solution(ref.solution, theta, history, t0, error_estimate=ref.estimates["V"],
                     surface_error=ref.estimates["surface"] * surface_tol / tol, converged=ref.converged,
                     tol=tol, surface_tol=surface_tol)
+    out.state = {"route": "coupled", "key": key, "coarse": levels[0].state}  # the next warm start
     if out.checks["min_stretch"] < CREASE_STRETCH:  # the same rule as route A's
         warnings.warn(f"fsi.coupled: the particle is squeezed to a principal stretch {out.checks['min_stretch']:.3f} "
                       f"< {CREASE_STRETCH} (alpha={alpha!r}, eps={eps!r}): a neo-Hookean surface creases near 0.65 "
