@@ -68,7 +68,9 @@ def normalised(error: float, *parts: float) -> float:
     error when the parts do not cancel and stays defined when they do (``V = 0`` at the
     body force that holds the particle still).
     """
-    scale = sum(abs(p) for p in parts)
+    scale = 0.0
+    for p in parts:
+        scale += abs(p)
     if scale == 0.0:
         return 0.0 if error == 0.0 else math.inf
     return abs(error) / scale
@@ -95,7 +97,7 @@ def modes_for_tol(alpha: float, tol: float, *, minimum: int = 3, extra: int = 1)
 
 
 def _as_dict(x: float | Mapping[str, float]) -> dict[str, float]:
-    if isinstance(x, Mapping):
+    if type(x) is dict or isinstance(x, Mapping):
         return {k: float(v) for k, v in x.items()}
     return {"value": float(x)}
 
@@ -171,7 +173,7 @@ def _tail(d: dict[str, float], prev: dict[str, float] | None) -> dict[str, float
 def _plus(a: dict[str, float], b: dict[str, float] | None) -> dict[str, float]:
     if not b:
         return a
-    if set(b) == {"value"} and set(a) != {"value"}:
+    if len(b) == 1 and "value" in b and not (len(a) == 1 and "value" in a):
         return {k: v + b["value"] for k, v in a.items()}
     return {k: v + b.get(k, 0.0) for k, v in a.items()}
 

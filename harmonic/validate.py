@@ -31,18 +31,21 @@ def interval(
     hi_open: bool = True,
 ) -> float:
     """A finite real number in the interval (lo, hi) (ends open or closed as asked)."""
-    left = "(" if lo_open else "["
-    right = ")" if hi_open else "]"
-    where = f"{name} must lie in {left}{lo:g}, {hi:g}{right}"
     try:
         x = real(name, value)
     except ParameterError:
-        raise ParameterError(f"{where}, got {value!r}") from None
+        raise ParameterError(f"{_where(name, lo, hi, lo_open, hi_open)}, got {value!r}") from None
     ok_lo = x > lo if lo_open else x >= lo
     ok_hi = x < hi if hi_open else x <= hi
     if not (ok_lo and ok_hi):
-        raise ParameterError(f"{where}, got {x!r}")
+        raise ParameterError(f"{_where(name, lo, hi, lo_open, hi_open)}, got {x!r}")
     return x
+
+
+def _where(name: str, lo: float, hi: float, lo_open: bool, hi_open: bool) -> str:
+    left = "(" if lo_open else "["
+    right = ")" if hi_open else "]"
+    return f"{name} must lie in {left}{lo:g}, {hi:g}{right}"
 
 
 def integer(name: str, value: object, lo: int, hi: int | None = None) -> int:

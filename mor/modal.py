@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import functools
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
 import numpy as np
 
@@ -81,7 +82,8 @@ class ModalSolution:
     extended : bool
         Whether the wall and the solve were in extended precision.
     S, W, y0, x, y : ndarray
-        Response, wall, backgrounds, singular and regular coefficients (``y = y0 + W x``).
+        Response, wall, backgrounds, singular and regular coefficients (``y = y0 + W x``;
+        formed on first access unless the solve gave it, e.g. in extended precision).
     response : object
         The particle model (:class:`~harmonic.response.RigidSphere` or
         :class:`~harmonic.coating.CoatedSphere`).
@@ -97,8 +99,12 @@ class ModalSolution:
     W: np.ndarray = field(repr=False)
     y0: np.ndarray = field(repr=False)
     x: np.ndarray = field(repr=False)
-    y: np.ndarray = field(repr=False)
+    y_given: np.ndarray | None = field(repr=False)
     response: object = field(default=None, repr=False)
+
+    @functools.cached_property
+    def y(self) -> np.ndarray:
+        return self.y0 + self.W @ self.x if self.y_given is None else self.y_given
 
     def _modes(self, col: int, upto: int | None = None) -> Modes:
         L = self.N
@@ -302,8 +308,7 @@ def solve_modes(alpha: float, N: int, response=None, need: float = 0.0,
     return ModalSolution(alpha, N, K, D, rnd, extended, S, W, y0, x, y, response)
 
 
-@dataclass(frozen=True)
-class Level:
+class Level(NamedTuple):
     """What the error estimate needs of a comparison truncation (the fast path's coarse one)."""
 
     alpha: float
@@ -312,21 +317,3 @@ class Level:
     D: float
     rounding: float
     pressure_drops: tuple[float, float]
-
-
-def fine_level(p, i: int) -> ModalSolution:
-    """The fine truncation of radius ``i`` of a :class:`mor.rigid.Pair` as a full solution."""
-    a = float(p.alpha[i])
-    fine = ModalSolution(a, p.Nf, float(p.K[i, 1]), float(p.D[i, 1]), float(p.rounding[i]), False,
-                         _rigid_operator(p.Nf), p.W[i], p.y0[i], p.x[i], p.y[i], RigidSphere())
-    fine.__dict__["pressure_drops"] = (float(p.dP_P[i, 1]), float(p.dP_T[i, 1]))  # cached_property, known
-    return fine
-
-
-def pair_levels(p, i: int) -> dict:
-    """The truncations of radius ``i`` of a :class:`mor.rigid.Pair` as the driver's levels:
-    the coarse one as a :class:`Level`, the fine one as a full :class:`ModalSolution`."""
-    a = float(p.alpha[i])
-    coarse = Level(a, p.Nc, float(p.K[i, 0]), float(p.D[i, 0]), float(p.rounding[i]),
-                   (float(p.dP_P[i, 0]), float(p.dP_T[i, 0])))
-    return {p.Nc: coarse, p.Nf: fine_level(p, i)}

@@ -1,19 +1,30 @@
 """The rigid sphere's pair of truncations, vectorised over radii: the fast path behind
-:func:`mor.solve` and :func:`mor.solve_many`.
+:func:`mor.solve` and :func:`mor.solve_many` (one kernel for both, so they agree bit for bit).
 
 The error estimate compares a truncation ``N_c`` with a finer ``N_f``; both are solved here
 at once for a batch of radii.  The wall matrix is built once, at ``N_f``: the coarse system
-is its leading sub-block (the wall's entries for degrees ``m, n`` and the per-degree rigid
-response do not depend on the truncation), so the two truncations share it.  Everything that
-depends only on ``N`` -- the master entries in the block layout, their powers of ``alpha``,
-the response, the backgrounds at unit radius, the map from the degree-2 and -4 coefficients to
-the extra pressure drop -- is built once per ``N`` from :mod:`mor.wall`, :mod:`mor.modal` and
-:mod:`harmonic`; nothing depending on ``alpha`` is kept, so no result depends on call history.
+is its sub-block on the degrees ``2 .. 2 N_c`` (the wall's entries for degrees ``m, n`` and
+the per-degree rigid response do not depend on the truncation), so the two truncations share
+it.  Everything that depends only on ``N`` -- the master entries in the block layout beside
+the backgrounds at unit radius, their powers of ``alpha``, the response, the map from the
+degree-2 and -4 coefficients to the extra pressure drop -- is built once per ``N`` from
+:mod:`mor.wall`, :mod:`mor.modal` and :mod:`harmonic`; nothing depending on ``alpha`` is
+kept, so no result depends on call history.
 
-The rounding of each fine solve is bounded to first order, as in :mod:`mor.modal`, but by the
-cheaper worst case ``eps (|u|^T |W|_terms |x| + C |w|^T |M| |x| + |w|^T |b|)`` (which also
-covers the moment table: each moment's contribution is among the terms); a caller that needs
-less than this bound solves that truncation again with :func:`mor.modal.solve_modes`.
+**One LAPACK call.**  The fine system ``M x = S y0``, its adjoint ``M^T w = e_L`` (for the
+rounding bound) and the coarse system -- embedded in the fine size as
+``[[M_cc, 0], [0, I]]``, whose LU with partial pivoting is exactly that of ``M_cc`` -- are
+solved by one batched LAPACK call for all radii (numpy's LAPACK: a scene stays scipy-free,
+which keeps the start-up short).  At these sizes (``2 N <= 50``) the time is in the calls,
+not in the factorisations.
+
+**Rounding** of each fine solve is bounded to first order, as in :mod:`mor.modal`, by the
+entrywise worst case ``eps (4 |S^T w|^T |W|_terms |x| + 2 |w|^T |M| |x| + |w|^T |S y0|)``
+over ``|x[L]|`` (which also covers the moment table: each moment's contribution is among the
+terms), with ``w = M^-T e_L`` and ``|S y0| = |M x| <= |M| |x|`` (to first order): at most
+``eps (4 |S^T w|^T |W|_terms + 3 |w|^T |M|) |x|``.  A caller that needs less than this
+bound solves that truncation again with :func:`mor.modal.solve_modes` (the sharper bound,
+or extended precision).
 """
 
 from __future__ import annotations
@@ -25,28 +36,28 @@ import numpy as np
 
 from harmonic.axial import Tractions, unit_pressure_drop
 from harmonic.modes import Modes
+from harmonic.response import RigidSphere
 
 from . import wall
-from .modal import C_SOLVE, EPS, WORST_ENTRY, _rigid_operator, background
+from .modal import C_SOLVE, EPS, WORST_ENTRY, Level, ModalSolution, _rigid_operator, background
 
 
 @dataclass(frozen=True)
 class _Layout:
-    """Alpha-independent arrays of one truncation ``N`` (degrees ``2 .. 2N``)."""
+    """Alpha-independent arrays of one truncation ``N`` (degrees ``2 .. 2N``, ``n = 2N``
+    unknowns ``[A; B]``), arranged so that one product with the powers of ``alpha`` gives, in
+    its rows, ``[W | -y0]`` (the wall beside the backgrounds), the sixteen terms of the
+    pressure drop's functional and the magnitudes of the wall's terms; one product with
+    :attr:`S` then gives ``[M | S y0]`` (``M = I - S W``), a row of constants for the stacked
+    right-hand sides, and the pressure functional (rows ``n``, ``n + 1``)."""
 
     N: int
-    W0: np.ndarray      # master entries in the [C; D] x [A, B] block layout
-    Wabs0: np.ndarray   # magnitudes of their terms
-    E: np.ndarray       # powers of alpha of each entry
-    S: np.ndarray       # rigid response operator
-    diag: tuple         # its four diagonals (a, b, c, d)
-    y1: np.ndarray      # backgrounds at alpha = 1, (2L, 2)
-    EY: np.ndarray      # their powers of alpha (C_n: n, D_n: n + 2)
-    powers: np.ndarray  # -3 .. max power
-    row_pow: np.ndarray  # index into powers of the rows' [C; D] powers n, n + 2
-    E3: np.ndarray      # index into powers of each entry's power
-    I: np.ndarray       # identity
-    sub: dict           # indices of the leading sub-blocks (coarser truncations)
+    master: np.ndarray  # (2n + 16, n + 2): [W0 | -y1], pressure terms, [(WORST_ENTRY / (C_SOLVE + 1)) |terms| | 0]
+    E3: np.ndarray      # its entries' powers as indices into powers
+    powers: np.ndarray  # alpha**(k - 3), k = 0 .. max power + 3
+    S: np.ndarray       # (n + 2, n + 16): [[S, 0], [0, 0], [0, 1]]
+    I: np.ndarray       # (n + 2, n + 2): [[I, 0], [constants], [0]]
+    JSI: np.ndarray     # (n, 2n): J [S | I], J the reciprocity of M (_reciprocity)
 
 
 @functools.cache
@@ -57,24 +68,100 @@ def layout(N: int) -> _Layout:
     M = wall._master(nmax)
     ix = np.ix_(ns, ns)
     e = ns[:, None] + ns[None, :]
-    W0 = np.empty((2 * L, 2 * L))
-    Wabs0 = np.empty((2 * L, 2 * L))
-    E = np.empty((2 * L, 2 * L), dtype=np.intp)
+    n = 2 * L
+    W0 = np.empty((n, n))
+    Wabs0 = np.empty((n, n))
+    E = np.empty((n, n), dtype=np.intp)
     for key, (r, c, off) in wall.BLOCKS.items():
         sl = (slice(r * L, (r + 1) * L), slice(c * L, (c + 1) * L))
         W0[sl], Wabs0[sl], E[sl] = M[key][ix], M[key + "abs"][ix], e + off
-    S = _rigid_operator(N)
-    diag = tuple(np.diagonal(S[i * L : (i + 1) * L, j * L : (j + 1) * L]).copy() for i in (0, 1) for j in (0, 1))
-    y1 = background(ns, 1.0)
-    EY = np.concatenate([ns, ns + 2])[:, None].repeat(2, axis=1)
-    powers = np.arange(-3, int(E.max()) + 3, dtype=float)          # alpha**(k - 3)
     row_pow, col_pow = np.concatenate([ns, ns + 2]), np.concatenate([ns - 1, ns - 3])
     assert np.array_equal(row_pow[:, None] + col_pow[None, :], E)
-    row_pow, E3 = row_pow + 3, E + 3                               # indices into powers
-    eye = np.eye(2 * L)
-    for arr in (W0, Wabs0, E, y1, EY, powers, eye, row_pow, E3):
+    y1 = background(ns, 1.0)                                       # C_n ~ alpha**n, D_n ~ alpha**(n+2)
+    Wy0 = np.concatenate([W0, -y1], axis=1)                         # [W | -y0] / alpha powers
+    Ey = np.concatenate([E, row_pow[:, None].repeat(2, axis=1)], axis=1)
+    # the pressure drop dP = hx . x[A2 A4 B2 B4] + hy . y[C2 C4 D2 D4], h = h1 / alpha + h3 alpha, y = y0 + W x:
+    # the functional's row over [x | -1 -1] is sum_r h_r V[r] with V = [selectors; [W | -y0][C2 C4 D2 D4]]
+    rows = [0, 1, L, L + 1]
+    V0 = np.concatenate([np.eye(n + 2)[rows], Wy0[rows]])
+    EV = np.concatenate([np.zeros((4, n + 2), dtype=np.intp), Ey[rows]])
+    h1, h3 = _pressure_maps()
+    terms = np.concatenate([h1[:, None] * V0, h3[:, None] * V0])
+    Eterms = np.concatenate([EV - 1, EV + 1])
+    scale = np.concatenate([(WORST_ENTRY / (C_SOLVE + 1)) * Wabs0, np.zeros((n, 2))], axis=1)
+    master = np.concatenate([Wy0, terms, scale])
+    E3 = np.concatenate([Ey, Eterms, Ey]) + 3
+    powers = np.arange(-3, int(E.max()) + 4, dtype=float)          # alpha**(k - 3)
+    S = _rigid_operator(N)
+    S_ext = np.zeros((n + 2, n + 16))
+    S_ext[:n, :n] = S
+    S_ext[n + 1, n:] = 1.0
+    J, adj = _reciprocity(N)
+    I_ext = np.zeros((n + 2, n + 2))
+    I_ext[:n, :n] = np.eye(n)
+    I_ext[n, :4] = (0.0, 1.0, adj[0], adj[L])                        # see _gather
+    arrays = (master, E3, powers, S_ext, I_ext, J @ np.concatenate([S, np.eye(n)], axis=1))
+    for arr in arrays:
         arr.setflags(write=False)
-    return _Layout(N, W0, Wabs0, E, S, diag, y1, EY, powers, row_pow, E3, eye, {})
+    return _Layout(N, *arrays)
+
+
+@functools.cache
+def _reciprocity(N: int) -> tuple[np.ndarray, np.ndarray]:
+    """``J`` with ``J M`` symmetric for every radius, and ``J^-1 e_L``: the adjoint
+    ``w = M^-T e_L`` of the rounding bound is then ``J M^-1 J^-1 e_L``, one more right-hand side
+    of the fine system instead of a second factorisation.
+
+    The reciprocal theorem: for two Stokes flows, ``R(u1, u2) = int (u1 . sigma2 n - u2 . sigma1 n) dS``
+    is the same on every surface enclosing the same singularities, and vanishes between two
+    regular or two decaying singular fields.  With ``P`` the form between the singular modes
+    ``(A, B)`` and the regular ``(C, D)`` of one degree on ``r = alpha`` (per degree, independent
+    of the radius in the scaled coefficients of :class:`harmonic.modes.Modes`): two fields
+    that vanish on the tube wall give ``P W`` symmetric, two that vanish on the rigid sphere
+    ``S^T P`` symmetric.  Then ``J = P S^-1`` is symmetric and ``J S W = P W`` is, so
+    ``J M = J - P W`` is symmetric (tested in tests/test_many.py)."""
+    ns = wall.degrees(0, N)
+    n = ns.astype(float)
+    # int P_{n-1}^2 dt and int sin^2 Q_n^2 dt over t = cos(theta) (the 2 pi a^2 drops out)
+    norm_r, norm_t = 2.0 / (2 * n - 1), 2.0 / ((2 * n - 1) * n * (n - 1))
+    eye = np.eye(4)
+    unit = [Modes(ns, *(np.full(ns.size, eye[k, i]) for i in range(4))).on_sphere() for k in range(4)]
+    P = np.zeros((2 * N, 2 * N))
+    for i in range(2):          # A, B
+        for j in range(2):      # C, D
+            s, r = unit[i], unit[2 + j]
+            form = (norm_r * (s.v_r * r.s_rr - r.v_r * s.s_rr) + norm_t * (s.v_t * r.s_rt - r.v_t * s.s_rt))
+            P[i * N + np.arange(N), j * N + np.arange(N)] = form
+    J = P @ np.linalg.inv(_rigid_operator(N))
+    J = 0.5 * (J + J.T)
+    e = np.zeros(2 * N)
+    e[N] = 1.0
+    return J, np.linalg.solve(J, e)
+
+
+@functools.cache
+def _gather(N: int, Nc: int | None) -> np.ndarray:
+    """Where each entry of the stacked systems comes from in ``[M | S y0]`` (flattened; row
+    ``n`` holds the constants 0, 1 and ``J^-1 e_L`` at A2, B2): the fine system with the right-hand sides
+    ``S y0`` and ``J^-1 e_L`` and, unless ``Nc`` is None, the coarse one inside the fine
+    size, ``[[M_cc, 0], [0, I]]`` -- the matrices, then the right-hand sides."""
+    n = 2 * N
+    w = n + 2
+    zero, one, adj0, adjL = n * w + np.arange(4)
+    i, j = np.indices((n, n))
+    rhs0 = np.full((n, 3), zero)
+    rhs0[:, :2] = i[:, :2] * w + n + j[:, :2]
+    rhs0[0, 2], rhs0[N, 2] = adj0, adjL
+    blocks, rhs = [i * w + j], [rhs0]
+    if Nc is not None:
+        keep = np.zeros(n, dtype=bool)
+        keep[np.concatenate([np.arange(Nc), N + np.arange(Nc)])] = True
+        both = keep[:, None] & keep[None, :]
+        blocks.append(np.where(both, i * w + j, np.where(i == j, one, zero)))
+        rhs.append(np.where(keep[:, None] & (np.arange(3) < 2), rhs0, zero))
+    out = np.concatenate([np.stack(blocks).ravel(), np.stack(rhs).ravel()])
+    out.setflags(write=False)
+    return out
 
 
 @functools.cache
@@ -120,102 +207,64 @@ class Pair:
     y: np.ndarray          # (B, 2Lf, 2)
 
 
-CHUNK = 32  # radii per batch step: keeps the (B, 2L, 2L) temporaries in cache (measured best of 16..256)
+CHUNK = 32  # radii per batch step: keeps the (B, 3, 2L, 2L) temporaries in cache
 
 
-def _system(alpha: np.ndarray, lay: _Layout):
-    """Wall, its term magnitudes, ``M = I - S W``, backgrounds and right-hand sides."""
-    pw = alpha[:, None] ** lay.powers                              # (B, k): alpha**(k - 3)
-    P = pw[:, lay.E3]
-    W = lay.W0 * P
-    L = lay.N
-    a, b, c, d = lay.diag                                          # S: 2x2 blocks of diagonals
-    top, bot = W[:, :L], W[:, L:]
-    M = np.empty_like(W)
-    M[:, :L] = a[:, None] * top
-    M[:, :L] += b[:, None] * bot
-    M[:, L:] = c[:, None] * top
-    M[:, L:] += d[:, None] * bot
-    M = lay.I - M
-    y0 = lay.y1 * pw[:, lay.row_pow][:, :, None]                   # backgrounds: C_n ~ alpha**n, D_n ~ alpha**(n+2)
-    return W, lay.Wabs0 * P, M, y0, lay.S @ y0
+def _kernel(alpha: np.ndarray, Nc: int | None, Nf: int):
+    """Both truncations of every radius in ``alpha`` (1-d); ``Nc=None``: the fine one alone.
 
-
-def _scaling(M: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    r = 1.0 / np.abs(M).max(axis=2)
-    c = 1.0 / np.abs(M * r[:, :, None]).max(axis=1)
-    return r, c
-
-
-def _solve(M: np.ndarray, rhs: np.ndarray, r: np.ndarray, c: np.ndarray, adjoint: int | None):
-    """``M x = rhs`` (and ``M^T w = e_adjoint``) through the scaled ``diag(r) M diag(c)``:
-    one LAPACK LU per radius, reused for the adjoint (measured: 11 us per 34 x 34 radius for
-    all three, against 16 us for numpy's batched solve of the first alone)."""
-    from scipy.linalg import lapack  # batches only: a single scene stays scipy-free (start-up)
-
-    Me = M * r[:, :, None] * c[:, None, :]
-    br = rhs * r[:, :, None]
-    B, n = M.shape[:2]
-    x = np.empty_like(rhs)
-    w = np.empty((B, n)) if adjoint is not None else None
-    g = np.zeros(n)
-    for i in range(B):
-        lu, piv, info = lapack.dgetrf(Me[i], overwrite_a=1)
-        if info != 0:
-            raise np.linalg.LinAlgError("singular modal system")
-        x[i] = lapack.dgetrs(lu, piv, br[i])[0]
-        if adjoint is not None:
-            g[adjoint] = c[i, adjoint]
-            w[i] = lapack.dgetrs(lu, piv, g, trans=1)[0]
-    x *= c[:, :, None]
-    return x, (w * r if w is not None else None)
-
-
-def _sub(lay: _Layout, Lc: int):
-    if Lc not in lay.sub:
-        s_ = np.concatenate([np.arange(Lc), lay.N + np.arange(Lc)])
-        lay.sub[Lc] = (s_, s_[:, None], s_[None, :], np.array([0, 1, Lc, Lc + 1]))
-    return lay.sub[Lc]
-
-
-def pair_one(alpha: float, Nc: int | None, Nf: int) -> Pair:
-    """:func:`pair` for one radius: the same assembly, then two-dimensional algebra with
-    numpy's LAPACK (no scipy: a single scene starts fast).  ``Nc=None``: the fine
-    truncation alone (the coarse entries are NaN)."""
+    Returns ``(Wy, X, B2, dP, rounding)``: the fine wall ``W`` beside the backgrounds ``-y0``
+    ``(B, n, n + 2)``, the solutions ``X[:, 0]`` (fine, and in column 2 ``M^-1 J^-1 e_L``) and
+    ``X[:, 1]`` (coarse, zero outside its degrees), the force coefficients ``B_2`` and unit
+    pressure drops ``(B, levels, 2)`` of the fine and coarse truncations (columns P, T), and
+    the fine solve's rounding bound."""
     lay = layout(Nf)
-    Lf, Lc = Nf, (Nc if Nc is not None else 2)
-    sub, rows, cols, rows_c = _sub(lay, Lc)
-    rows_f = lay.sub.setdefault(("f",), np.array([0, 1, Lf, Lf + 1]))
-    W3, Wabs3, M3, y03, rhs3 = _system(np.array([alpha]), lay)
-    W, Wabs, M, y0, rhs = W3[0], Wabs3[0], M3[0], y03[0], rhs3[0]
-    r3, c3 = _scaling(M3)
-    r, c = r3[0], c3[0]
-    Me = M * r[:, None] * c[None, :]
-    xf = np.linalg.solve(Me, rhs * r[:, None]) * c[:, None]
-    g = np.zeros(2 * Lf)
-    g[Lf] = c[Lf]
-    w = np.linalg.solve(Me.T, g) * r
-    rc, cc = r[sub], c[sub]
-    xc = (np.linalg.solve(Me[rows, cols], rhs[sub] * rc[:, None]) * cc[:, None] if Nc is not None
-          else np.full((2 * Lc, 2), np.nan))
-    # rounding of the fine solve (worst case, first order; module docstring)
-    ax = np.abs(xf)
-    aw = np.abs(w)
-    pert = WORST_ENTRY * (np.abs(w @ lay.S) @ (Wabs @ ax)) + C_SOLVE * (aw @ (np.abs(M) @ ax))
-    pert += aw @ np.abs(rhs)
-    rounding = EPS * float((pert / np.abs(xf[Lf])).max())
+    B, n, L = alpha.size, 2 * Nf, Nf
+    k = 1 if Nc is None else 2
+    pw = alpha[:, None] ** lay.powers                                # alpha**(k - 3)
+    Py = pw[:, lay.E3]
+    big = np.empty((B, 3 * n + 16, n + 2))
+    np.multiply(lay.master, Py, out=big[:, : 2 * n + 16])            # [W | -y0]; pressure terms; |W|_terms
+    Mb = lay.I - lay.S @ big[:, : n + 16]                            # [M | S y0]; constants; -pressure functional
+    systems = Mb.reshape(B, -1).take(_gather(Nf, Nc), axis=1)
+    A = systems[:, : k * n * n].reshape(B, k, n, n)
+    rhs = systems[:, k * n * n :].reshape(B, k, n, 3)
+    with np.errstate(invalid="ignore"):   # a singular radius gives NaN (refused by the caller), not the batch
+        X = _batched_solve(A, rhs)
+    # rounding of the fine solve (worst case, first order; module docstring), w = J M^-1 J^-1 e_L
+    v = np.abs(X[:, 0, :, 2] @ lay.JSI)                              # [|S^T w|, |w|]
+    np.abs(Mb[:, :n], out=big[:, 2 * n + 16 :])
+    R = v[:, None, :] @ big[:, n + 16 : 3 * n + 16, :n]             # (WORST/(C+1)) |S^T w|^T |W|_terms + |w|^T |M|
+    ax = np.abs(X[:, 0, :, :2])
+    rounding = (EPS * (C_SOLVE + 1)) * ((R @ ax)[:, 0] / ax[:, L]).max(axis=1)
+    # force coefficients and the unit pressure drops
+    Xs = X[..., :2]                                                  # fine, coarse
+    p = Mb[:, None, None, n + 1]
+    dP = p[:, :, 0, n:] - (p[..., :n] @ Xs)[:, :, 0]
+    return big[:, :n], X, Xs[:, :, L], dP, rounding
+
+
+def _batched_solve(A: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``A[..., :, :] x = b[..., :, :]`` for a stack: numpy's LAPACK gufunc behind
+    :func:`numpy.linalg.solve` called directly (the wrapper's checks cost as much as the
+    factorisations at these sizes; the inputs here are built float64 stacks)."""
+    return _GUFUNC(A, b, signature="dd->d")
+
+
+try:  # the gufunc numpy.linalg.solve wraps (numpy >= 1.8, unchanged in 2.x)
+    from numpy.linalg import _umath_linalg
+
+    _GUFUNC = _umath_linalg.solve
+except (ImportError, AttributeError):  # pragma: no cover - a numpy without it: the public wrapper
+    def _GUFUNC(A, b, signature=None):
+        return np.linalg.solve(A, b)
+
+
+def _forces(alpha: np.ndarray, B2: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """K, D (2.45) from the force coefficients ``B_2`` of T and P: ``F = -4 pi B_2 / alpha``
+    (A.31)-(A.33) with ``F = 6 pi alpha (D - K V)``."""
     f = 2.0 / (3.0 * alpha * alpha)
-    K = np.array([[f * xc[Lc, 1], f * xf[Lf, 1]]])
-    D = np.array([[-f * xc[Lc, 0], -f * xf[Lf, 0]]])
-    yf = y0 + W @ xf
-    h1, h3 = _pressure_maps()
-    yc = y0[rows_f] + W[rows_f[:, None], sub[None, :]] @ xc
-    vc = np.concatenate([xc[rows_c], yc])
-    vf = np.concatenate([xf[rows_f], yf[rows_f]])
-    dc = (h1 @ vc) / alpha + (h3 @ vc) * alpha
-    df = (h1 @ vf) / alpha + (h3 @ vf) * alpha
-    return Pair(np.array([alpha]), Nc, Nf, K, D, np.array([[dc[0], df[0]]]), np.array([[dc[1], df[1]]]),
-                np.array([rounding]), W3, y03, xf[None], yf[None])
+    return f[:, None] * B2[..., 1], -f[:, None] * B2[..., 0]
 
 
 def pair(alpha: np.ndarray, Nc: int, Nf: int, keep: bool = True) -> Pair:
@@ -229,31 +278,34 @@ def pair(alpha: np.ndarray, Nc: int, Nf: int, keep: bool = True) -> Pair:
                                      ("K", "D", "dP_P", "dP_T", "rounding")),
                     *((np.concatenate([getattr(p, k) for p in parts]) if k in big else None)
                       for k in ("W", "y0", "x", "y")))
-    lay = layout(Nf)
-    W, Wabs, M, y0, rhs = _system(alpha, lay)
-    Lf, Lc = Nf, Nc
-    sub, rows, cols, _ = _sub(lay, Lc)
-    r, c = _scaling(M)
-    xf, w = _solve(M, rhs, r, c, adjoint=Lf)
-    xc, _ = _solve(M[:, rows, cols], rhs[:, sub], r[:, sub], c[:, sub], None)  # the fine scaling suits it
-    # rounding of the fine solve (worst case, first order; module docstring)
-    aw, ax = np.abs(w)[:, None, :], np.abs(xf)
-    u = np.abs(w @ lay.S)[:, None, :]                               # |S^T w|
-    pert = WORST_ENTRY * (u @ (Wabs @ ax)) + C_SOLVE * (aw @ (np.abs(M) @ ax)) + aw @ np.abs(rhs)
-    rounding = EPS * (pert[:, 0] / np.maximum(np.abs(xf[:, Lf, :]), 1e-300)).max(axis=1)
-    a2 = alpha * alpha
-    K = np.stack([2.0 * xc[:, Lc, 1], 2.0 * xf[:, Lf, 1]], axis=1) / (3.0 * a2[:, None])
-    D = np.stack([-2.0 * xc[:, Lc, 0], -2.0 * xf[:, Lf, 0]], axis=1) / (3.0 * a2[:, None])
-    yf = y0 + W @ xf
-    h1, h3 = _pressure_maps()
-    rows_f = np.array([0, 1, Lf, Lf + 1])
-    rows_c = np.array([0, 1, Lc, Lc + 1])
-    yc = y0[:, rows_f] + W[:, rows_f[:, None], sub[None, :]] @ xc  # the coarse's degree-2, -4 regular part
-    vc = np.concatenate([xc[:, rows_c], yc], axis=1)             # (B, 8, 2): A2 A4 B2 B4 C2 C4 D2 D4
-    vf = np.concatenate([xf[:, rows_f], yf[:, rows_f]], axis=1)
-    inv, lin = 1.0 / alpha[:, None], alpha[:, None]
-    dc = (h1 @ vc) * inv + (h3 @ vc) * lin                       # (B, 2): P, T
-    df = (h1 @ vf) * inv + (h3 @ vf) * lin
-    big = (W, y0, xf, yf) if keep else (None,) * 4
-    return Pair(alpha, Nc, Nf, K, D, np.stack([dc[:, 0], df[:, 0]], axis=1), np.stack([dc[:, 1], df[:, 1]], axis=1),
-                rounding, *big)
+    n = 2 * Nf
+    Wy, X, B2, dP, rounding = _kernel(alpha, Nc, Nf)
+    K, D = _forces(alpha, B2[:, ::-1])                               # columns: coarse, fine
+    dP = dP[:, ::-1]
+    big = (None,) * 4
+    if keep:
+        W, y0, x = Wy[:, :, :n], -Wy[:, :, n:], X[:, 0, :, :2]
+        big = (W, y0, x, y0 + W @ x)
+    return Pair(alpha, Nc, Nf, K, D, dP[..., 0], dP[..., 1], rounding, *big)
+
+
+def levels(alpha: float, Nc: int | None, Nf: int) -> dict:
+    """The truncations ``Nc`` (if given) and ``Nf`` of one radius as the refinement driver's
+    levels: the coarse one as a :class:`mor.modal.Level`, the fine one as a full
+    :class:`mor.modal.ModalSolution` (same kernel as :func:`pair`)."""
+    a = np.array([alpha], dtype=float)
+    Wy, X, B2, dP, rounding = _kernel(a, Nc, Nf)
+    f = 2.0 / (3.0 * alpha * alpha)
+    b2, dp, rnd = B2[0].tolist(), dP[0].tolist(), float(rounding[0])
+    n = 2 * Nf
+    W, y0, x = Wy[0, :, :n], -Wy[0, :, n:], X[0, 0, :, :2]
+    fine = ModalSolution(alpha, Nf, f * b2[0][1], -f * b2[0][0], rnd, False, _rigid_operator(Nf), W, y0, x,
+                         None, _RIGID)
+    fine.__dict__["pressure_drops"] = tuple(dp[0])                  # cached_property, known
+    out = {Nf: fine}
+    if Nc is not None:
+        out[Nc] = Level(alpha, Nc, f * b2[1][1], -f * b2[1][0], rnd, tuple(dp[1]))
+    return out
+
+
+_RIGID = RigidSphere()

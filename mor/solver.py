@@ -31,7 +31,6 @@ from harmonic.refine import Refinement
 
 from . import reflections as refl
 from . import rigid, wall
-from .modal import pair_levels
 from .result import MorSolution, Reflections, _b2_functional, _b2_scale
 from .truncation import EPS, converge, difference, finer, predicted_modes
 
@@ -117,7 +116,8 @@ def solve(
         K, D = r.solution.K, r.solution.D
     result = _result(particle, r, K, D, force, velocity, tol, strategy, reflection_rule, cap_refl,
                      allow_unconverged, loop, t0)
-    r.check(result, allow_unconverged, "mor", f"alpha={particle.alpha!r}", f"{r.solution.N} modes, cap {cap_modes}")
+    if not r.converged:
+        r.check(result, allow_unconverged, "mor", f"alpha={particle.alpha!r}", f"{r.solution.N} modes, cap {cap_modes}")
     if result.coated:
         result.model_validity = assess_result(result, gap=1.0 - particle.alpha, what="mor")
     return result
@@ -141,8 +141,9 @@ def _truncations(particle, force, velocity, tol, modes, cap_modes, strategy, all
     alpha = particle.alpha
     n0 = modes if modes is not None else min(predicted_modes(alpha, tol), cap_modes)
     known = _rigid_pair(particle, n0, cap_modes, tol) if modes is None and strategy == "direct" else {}
+    response = particle.response() if particle.coated else None   # None: the rigid sphere
     return converge(alpha, n0, tol, cap_modes, difference(force, velocity), modes is not None,
-                    particle.response(), best_effort=allow_unconverged, known=known)
+                    response, best_effort=allow_unconverged, known=known)
 
 
 def _result(particle, r: Refinement, K, D, force, velocity, tol, strategy, rule, cap_refl, allow_unconverged,
@@ -171,10 +172,8 @@ def _rigid_pair(particle, n0: int, cap: int, tol: float) -> dict:
     nf = finer(n0, cap)
     if nf <= n0:
         return {}
-    p = rigid.pair_one(particle.alpha, n0, nf)
-    if p.rounding[0] > tol / 8:
-        return {}
-    return pair_levels(p, 0)
+    levels = rigid.levels(particle.alpha, n0, nf)
+    return levels if levels[nf].rounding <= tol / 8 else {}
 
 
 def _small_alpha(particle, force, velocity, tol, strategy, rule, t0) -> MorSolution:
@@ -199,6 +198,8 @@ def _small_alpha(particle, force, velocity, tol, strategy, rule, t0) -> MorSolut
 
 def _particle(alpha, alpha0, darcy, slip, poisson) -> Sphere | CoatedCell:
     """The description (:func:`harmonic.particle.describe`); mor solves spheres only."""
+    if type(alpha) is float and alpha0 is None and darcy is None and slip is None and poisson is None:
+        return Sphere(alpha)                                          # describe's plain-radius case
     p = describe(alpha, alpha0=alpha0, darcy=darcy, slip=slip, poisson=poisson)
     if isinstance(p, Spheroid) and p.aspect == 1.0:
         p = Sphere(p.alpha)

@@ -12,7 +12,7 @@ from harmonic.refine import Refinement, changes, modes_for_tol, refine
 from harmonic.response import RigidSphere
 
 from . import rigid
-from .modal import ModalSolution, fine_level, solve_modes
+from .modal import ModalSolution, solve_modes
 
 EPS = np.finfo(float).eps
 
@@ -70,9 +70,9 @@ def converge(alpha: float, n: int, tol: float, cap: int, difference, fixed: bool
         if m in known:
             return known[m]
         if rigid_sphere and m >= 2:  # the fast single truncation, when its rounding bound allows tol
-            p = rigid.pair_one(alpha, None, m)
-            if p.rounding[0] <= tol / 8:
-                return fine_level(p, 0)
+            fine = rigid.levels(alpha, None, m)[m]
+            if fine.rounding <= tol / 8:
+                return fine
         return solve_modes(alpha, m, response, need=tol)
 
     return refine(solve, n, step, difference, tol,

@@ -39,11 +39,13 @@ def degrees(parity: int, N: int) -> np.ndarray:
     return np.arange(start, start + 2 * N, 2)
 
 
+@functools.cache
 def max_degree() -> int:
     """Largest degree the moment table supports (A->D uses order ``2 n - 1``)."""
     return (moments.max_order() + 2) // 2 - 1
 
 
+@functools.cache
 def max_modes() -> int:
     """Largest ``N`` per parity the moment table supports (odd degrees reach ``2N + 1``)."""
     return (max_degree() - 1) // 2

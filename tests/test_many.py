@@ -18,7 +18,7 @@ def test_pair_equals_the_general_solve_of_each_truncation(alpha):
     the same K, D and unit pressure drops as solving each truncation on its own, to rounding
     (within the pair's own rounding bound)."""
     Nc, Nf = 10, 13
-    for p in (rigid.pair(np.array([alpha, 0.5]), Nc, Nf), rigid.pair_one(alpha, Nc, Nf)):
+    for p in (rigid.pair(np.array([alpha, 0.5]), Nc, Nf), rigid.pair(alpha, Nc, Nf)):
         for k, N in ((0, Nc), (1, Nf)):
             g = solve_modes(alpha, N, precision="double")
             tol = max(4e-16, p.rounding[0])
