@@ -96,6 +96,13 @@ def _series_at(coef: np.ndarray, t: np.ndarray, kind: str) -> tuple[np.ndarray, 
     return (coef * sn).sum(-1), (j * coef * c).sum(-1), -(j * j * coef * sn).sum(-1)
 
 
+def at(z: np.ndarray, rho: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``(z(t), rho(t))`` of one smooth generating curve sampled at ``t_k = k pi / N``: its
+    cosine and sine interpolants evaluated at the angles ``t`` (any shape)."""
+    t = np.asarray(t, float)
+    return _series_at(_cos_coeffs(z), t, "cos")[0], _series_at(_sin_coeffs(rho), t, "sin")[0]
+
+
 def _extremum(f, fp, fpp, fppp, sign: int) -> np.ndarray:
     """Max (``sign`` +1) or min (-1) of a smooth periodic function from its samples and
     spectral derivatives: the best sample, then the stationary point of the cubic Taylor
