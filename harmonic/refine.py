@@ -68,9 +68,14 @@ def normalised(error: float, *parts: float) -> float:
     error when the parts do not cancel and stays defined when they do (``V = 0`` at the
     body force that holds the particle still).
     """
+    return _normalised(error, parts, 0)
+
+
+def _normalised(error: float, parts: tuple[float, ...], start: int) -> float:
+    """:func:`normalised` over ``parts[start:]`` (no slicing: the driver's hot path)."""
     scale = 0.0
-    for p in parts:
-        scale += abs(p)
+    for i in range(start, len(parts)):
+        scale += abs(parts[i])
     if scale == 0.0:
         return 0.0 if error == 0.0 else math.inf
     return abs(error) / scale
@@ -81,7 +86,11 @@ def changes(a: Mapping[str, tuple[float, ...]], b: Mapping[str, tuple[float, ...
     """Normalised change of every quantity from ``a`` to ``b`` (``{name: (value, *parts)}``,
     e.g. :func:`harmonic.faxen.observables`), each at least ``least`` (the rounding of a
     difference of two computed numbers)."""
-    return {k: max(normalised(a[k][0] - b[k][0], *b[k][1:]), least) for k in b}
+    out = {}
+    for k, bk in b.items():
+        d = _normalised(a[k][0] - bk[0], bk, 1)
+        out[k] = least if d < least else d       # max(d, least), NaN kept
+    return out
 
 
 def modes_for_tol(alpha: float, tol: float, *, minimum: int = 3, extra: int = 1) -> int:
@@ -97,6 +106,8 @@ def modes_for_tol(alpha: float, tol: float, *, minimum: int = 3, extra: int = 1)
 
 
 def _as_dict(x: float | Mapping[str, float]) -> dict[str, float]:
+    if type(x) is float:
+        return {"value": x}
     if type(x) is dict or isinstance(x, Mapping):
         return {k: float(v) for k, v in x.items()}
     return {"value": float(x)}

@@ -47,17 +47,16 @@ class _Layout:
     """Alpha-independent arrays of one truncation ``N`` (degrees ``2 .. 2N``, ``n = 2N``
     unknowns ``[A; B]``), arranged so that one product with the powers of ``alpha`` gives, in
     its rows, ``[W | -y0]`` (the wall beside the backgrounds), the sixteen terms of the
-    pressure drop's functional and the magnitudes of the wall's terms; one product with
-    :attr:`S` then gives ``[M | S y0]`` (``M = I - S W``), a row of constants for the stacked
-    right-hand sides, and the pressure functional (rows ``n``, ``n + 1``)."""
+    pressure drop's functional, an identity block and the magnitudes of the wall's terms; one
+    product with :attr:`SI` then gives ``[M | S y0]`` (``M = I - S W``), a row of constants
+    for the stacked right-hand sides, and the pressure functional (rows ``n``, ``n + 1``)."""
 
     N: int
-    master: np.ndarray  # (2n + 16, n + 2): [W0 | -y1], pressure terms, [(WORST_ENTRY / (C_SOLVE + 1)) |terms| | 0]
+    master: np.ndarray  # (3n + 18, n + 2): [W0 | -y1], pressure terms, identity, (WORST/(C+1)) |terms|
     E3: np.ndarray      # its entries' powers as indices into powers
     powers: np.ndarray  # alpha**(k - 3), k = 0 .. max power + 3
-    S: np.ndarray       # (n + 2, n + 16): [[S, 0], [0, 0], [0, 1]]
-    I: np.ndarray       # (n + 2, n + 2): [[I, 0], [constants], [0]]
-    JSI: np.ndarray     # (n, 2n): J [S | I], J the reciprocity of M (_reciprocity)
+    SI: np.ndarray      # (n + 2, 2n + 18): [[-S, 0, I, 0], [0, 0, constants], [0, -1, 0]]
+    JSI: np.ndarray     # (n, 2n): eps (C + 1) J [S | I], J the reciprocity of M (_reciprocity)
 
 
 @functools.cache
@@ -89,18 +88,17 @@ def layout(N: int) -> _Layout:
     terms = np.concatenate([h1[:, None] * V0, h3[:, None] * V0])
     Eterms = np.concatenate([EV - 1, EV + 1])
     scale = np.concatenate([(WORST_ENTRY / (C_SOLVE + 1)) * Wabs0, np.zeros((n, 2))], axis=1)
-    master = np.concatenate([Wy0, terms, scale])
-    E3 = np.concatenate([Ey, Eterms, Ey]) + 3
+    master = np.concatenate([Wy0, terms, np.eye(n + 2), scale])
+    E3 = np.concatenate([Ey, Eterms, np.zeros((n + 2, n + 2), dtype=np.intp), Ey]) + 3   # alpha**0 = 1 exactly
     powers = np.arange(-3, int(E.max()) + 4, dtype=float)          # alpha**(k - 3)
     S = _rigid_operator(N)
-    S_ext = np.zeros((n + 2, n + 16))
-    S_ext[:n, :n] = S
-    S_ext[n + 1, n:] = 1.0
     J, adj = _reciprocity(N)
-    I_ext = np.zeros((n + 2, n + 2))
-    I_ext[:n, :n] = np.eye(n)
-    I_ext[n, :4] = (0.0, 1.0, adj[0], adj[L])                        # see _gather
-    arrays = (master, E3, powers, S_ext, I_ext, J @ np.concatenate([S, np.eye(n)], axis=1))
+    SI = np.zeros((n + 2, 2 * n + 18))
+    SI[:n, :n] = -S
+    SI[n + 1, n : n + 16] = -BORDER                                  # the pressure functional, scaled
+    SI[:n, n + 16 : 2 * n + 16] = np.eye(n)
+    SI[n, n + 16 : n + 21] = (0.0, 1.0, adj[0], adj[L], BORDER)      # see _gather
+    arrays = (master, E3, powers, SI, (EPS * (C_SOLVE + 1)) * (J @ np.concatenate([S, np.eye(n)], axis=1)))
     for arr in arrays:
         arr.setflags(write=False)
     return _Layout(N, *arrays)
@@ -139,25 +137,35 @@ def _reciprocity(N: int) -> tuple[np.ndarray, np.ndarray]:
     return J, np.linalg.solve(J, e)
 
 
+#: Scale of the pressure functional's border row (a power of two: exact): small enough that
+#: partial pivoting never picks it while eliminating the modal unknowns.
+BORDER = 2.0**-40
+
+
 @functools.cache
 def _gather(N: int, Nc: int | None) -> np.ndarray:
     """Where each entry of the stacked systems comes from in ``[M | S y0]`` (flattened; row
-    ``n`` holds the constants 0, 1 and ``J^-1 e_L`` at A2, B2): the fine system with the right-hand sides
-    ``S y0`` and ``J^-1 e_L`` and, unless ``Nc`` is None, the coarse one inside the fine
-    size, ``[[M_cc, 0], [0, I]]`` -- the matrices, then the right-hand sides."""
+    ``n`` holds the constants 0, 1, ``J^-1 e_L`` at A2, B2 and :data:`BORDER`, row ``n + 1``
+    the scaled pressure functional): the fine system bordered by the functional,
+    ``[[M, 0], [s p, s]] [x; d] = [S y0; s c]`` (so ``d = c - p . x`` is the unit pressure
+    drop), with the right-hand sides ``S y0`` and ``J^-1 e_L`` and, unless ``Nc`` is None, the
+    coarse one inside the fine size, ``[[M_cc, 0, 0], [0, I, 0], [s p_c, 0, s]]`` -- the
+    matrices, then the right-hand sides."""
     n = 2 * N
     w = n + 2
-    zero, one, adj0, adjL = n * w + np.arange(4)
-    i, j = np.indices((n, n))
-    rhs0 = np.full((n, 3), zero)
-    rhs0[:, :2] = i[:, :2] * w + n + j[:, :2]
+    zero, one, adj0, adjL, border = n * w + np.arange(5)
+    i, j = np.indices((n + 1, n + 1))
+    src = np.where(i < n, i, n + 1) * w + j                          # row n of the system: row n + 1 of Mb
+    A0 = np.where(j < n, src, np.where(i == n, border, zero))
+    rhs0 = np.full((n + 1, 3), zero)
+    rhs0[:, :2] = np.where(np.arange(n + 1) < n, np.arange(n + 1), n + 1)[:, None] * w + n + np.arange(2)
     rhs0[0, 2], rhs0[N, 2] = adj0, adjL
-    blocks, rhs = [i * w + j], [rhs0]
+    blocks, rhs = [A0], [rhs0]
     if Nc is not None:
-        keep = np.zeros(n, dtype=bool)
-        keep[np.concatenate([np.arange(Nc), N + np.arange(Nc)])] = True
+        keep = np.zeros(n + 1, dtype=bool)
+        keep[np.concatenate([np.arange(Nc), N + np.arange(Nc), [n]])] = True
         both = keep[:, None] & keep[None, :]
-        blocks.append(np.where(both, i * w + j, np.where(i == j, one, zero)))
+        blocks.append(np.where(both, A0, np.where(i == j, one, zero)))
         rhs.append(np.where(keep[:, None] & (np.arange(3) < 2), rhs0, zero))
     out = np.concatenate([np.stack(blocks).ravel(), np.stack(rhs).ravel()])
     out.setflags(write=False)
@@ -221,27 +229,29 @@ def _kernel(alpha: np.ndarray, Nc: int | None, Nf: int):
     lay = layout(Nf)
     B, n, L = alpha.size, 2 * Nf, Nf
     k = 1 if Nc is None else 2
-    pw = alpha[:, None] ** lay.powers                                # alpha**(k - 3)
-    Py = pw[:, lay.E3]
-    big = np.empty((B, 3 * n + 16, n + 2))
-    np.multiply(lay.master, Py, out=big[:, : 2 * n + 16])            # [W | -y0]; pressure terms; |W|_terms
-    Mb = lay.I - lay.S @ big[:, : n + 16]                            # [M | S y0]; constants; -pressure functional
+    m = 2 * n + 18                                                   # rows of the first product
+    Py = (alpha[:, None] ** lay.powers).take(lay.E3, axis=1)        # alpha**(k - 3) at each entry
+    big = np.empty((B, m + 2 * n, n + 2))
+    np.multiply(lay.master, Py, out=big[:, : m + n])                 # [W | -y0]; pressure terms; I; |W|_terms
+    Mb = lay.SI @ big[:, :m]                                         # [M | S y0]; constants; -pressure functional
     systems = Mb.reshape(B, -1).take(_gather(Nf, Nc), axis=1)
-    A = systems[:, : k * n * n].reshape(B, k, n, n)
-    rhs = systems[:, k * n * n :].reshape(B, k, n, 3)
-    with np.errstate(invalid="ignore"):   # a singular radius gives NaN (refused by the caller), not the batch
+    nb = n + 1                                                       # bordered by the pressure functional
+    A = systems[:, : k * nb * nb].reshape(B, k, nb, nb)
+    rhs = systems[:, k * nb * nb :].reshape(B, k, nb, 3)
+    if B == 1:   # a singular system gives NaN (refused by the caller) and numpy's warning
         X = _batched_solve(A, rhs)
+    else:        # a singular radius gives NaN (refused by the caller), not a warning for the batch
+        with np.errstate(invalid="ignore"):
+            X = _batched_solve(A, rhs)
     # rounding of the fine solve (worst case, first order; module docstring), w = J M^-1 J^-1 e_L
-    v = np.abs(X[:, 0, :, 2] @ lay.JSI)                              # [|S^T w|, |w|]
-    np.abs(Mb[:, :n], out=big[:, 2 * n + 16 :])
-    R = v[:, None, :] @ big[:, n + 16 : 3 * n + 16, :n]             # (WORST/(C+1)) |S^T w|^T |W|_terms + |w|^T |M|
-    ax = np.abs(X[:, 0, :, :2])
-    rounding = (EPS * (C_SOLVE + 1)) * ((R @ ax)[:, 0] / ax[:, L]).max(axis=1)
-    # force coefficients and the unit pressure drops
-    Xs = X[..., :2]                                                  # fine, coarse
-    p = Mb[:, None, None, n + 1]
-    dP = p[:, :, 0, n:] - (p[..., :n] @ Xs)[:, :, 0]
-    return big[:, :n], X, Xs[:, :, L], dP, rounding
+    v = np.abs(X[:, 0, :n, 2] @ lay.JSI)                             # eps (C + 1) [|S^T w|, |w|]
+    np.abs(Mb[:, :n], out=big[:, m + n :])
+    R = v[:, None, :] @ big[:, m:, :n]                               # (WORST/(C+1)) |S^T w|^T |W|_terms + |w|^T |M|
+    ax = np.abs(X[:, 0, :n, :2])
+    q = (R @ ax)[:, 0] / ax[:, L]
+    rounding = np.maximum(q[:, 0], q[:, 1])
+    # force coefficients B_2 and the unit pressure drops d (the border's unknown), fine and coarse
+    return big[:, :n], X, X[:, :, L, :2], X[:, :, n, :2], rounding
 
 
 def _batched_solve(A: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -284,7 +294,7 @@ def pair(alpha: np.ndarray, Nc: int, Nf: int, keep: bool = True) -> Pair:
     dP = dP[:, ::-1]
     big = (None,) * 4
     if keep:
-        W, y0, x = Wy[:, :, :n], -Wy[:, :, n:], X[:, 0, :, :2]
+        W, y0, x = Wy[:, :, :n], -Wy[:, :, n:], X[:, 0, :n, :2]
         big = (W, y0, x, y0 + W @ x)
     return Pair(alpha, Nc, Nf, K, D, dP[..., 0], dP[..., 1], rounding, *big)
 
@@ -298,7 +308,7 @@ def levels(alpha: float, Nc: int | None, Nf: int) -> dict:
     f = 2.0 / (3.0 * alpha * alpha)
     b2, dp, rnd = B2[0].tolist(), dP[0].tolist(), float(rounding[0])
     n = 2 * Nf
-    W, y0, x = Wy[0, :, :n], -Wy[0, :, n:], X[0, 0, :, :2]
+    W, y0, x = Wy[0, :, :n], -Wy[0, :, n:], X[0, 0, :n, :2]
     fine = ModalSolution(alpha, Nf, f * b2[0][1], -f * b2[0][0], rnd, False, _rigid_operator(Nf), W, y0, x,
                          None, _RIGID)
     fine.__dict__["pressure_drops"] = tuple(dp[0])                  # cached_property, known
