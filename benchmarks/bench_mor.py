@@ -26,17 +26,23 @@ import scipy.linalg as sla  # noqa: E402
 from timing import machine  # noqa: E402  (benchmarks/timing.py)
 
 
-def _interleaved(fns: dict, repeat: int) -> dict:
-    """Minimum wall time of each callable over ``repeat`` interleaved rounds (after a warm call)."""
+def _interleaved(fns: dict, repeat: int, cpu: bool = False) -> dict:
+    """Minimum wall time of each callable over ``repeat`` interleaved rounds (after a warm call);
+    ``cpu=True``: also the minimum thread CPU time (``{key: (wall, cpu)}``), which a shared,
+    loaded machine inflates less than the wall time."""
     for f in fns.values():
         f()
     best = dict.fromkeys(fns, np.inf)
+    best_cpu = dict.fromkeys(fns, np.inf)
     for _ in range(repeat):
         for k, f in fns.items():
+            c0 = time.thread_time()
             t0 = time.perf_counter()
             f()
-            best[k] = min(best[k], time.perf_counter() - t0)
-    return best
+            t1 = time.perf_counter()
+            best[k] = min(best[k], t1 - t0)
+            best_cpu[k] = min(best_cpu[k], time.thread_time() - c0)
+    return {k: (best[k], best_cpu[k]) for k in fns} if cpu else best
 
 
 def final_solve(s):
@@ -51,22 +57,28 @@ def bench_tolerances(repeat: int) -> None:
     from mor import solve
 
     print("mor.solve at alpha = 0.6, warm, one core (targets: <= 50 us at 1e-4, <= 150 us at 1e-10, "
-          "<= 5 x the final linear solve)")
-    print(f"  {'tol':>7} {'N':>3} {'us/solve':>9} {'final LU us':>11} {'ratio':>6}")
+          "<= 5 x the final linear solve); wall and thread CPU time, minima of interleaved rounds")
+    print(f"  {'tol':>7} {'N':>3} {'us/solve':>9} {'final LU us':>11} {'ratio':>6}   "
+          f"{'cpu us':>7} {'cpu LU':>7} {'ratio':>6}")
     for tol in (1e-2, 1e-4, 1e-6, 1e-8, 1e-10, 1e-12):
         s = solve(0.6, tol=tol)
-        t = _interleaved({"solve": lambda tol=tol: solve(0.6, tol=tol), "lu": final_solve(s)}, repeat)
-        print(f"  {tol:7.0e} {s.modes:3d} {t['solve'] * 1e6:9.1f} {t['lu'] * 1e6:11.1f} {t['solve'] / t['lu']:6.1f}")
+        t = _interleaved({"solve": lambda tol=tol: solve(0.6, tol=tol), "lu": final_solve(s)}, repeat, cpu=True)
+        (w, c), (wl, cl) = t["solve"], t["lu"]
+        print(f"  {tol:7.0e} {s.modes:3d} {w * 1e6:9.1f} {wl * 1e6:11.1f} {w / wl:6.1f}   "
+              f"{c * 1e6:7.1f} {cl * 1e6:7.1f} {c / cl:6.1f}")
 
 
 def bench_alphas(repeat: int) -> None:
     from mor import solve
 
-    print("mor.solve at tol = 1e-10 across alpha (target: none in (0, 0.9] slower than alpha = 0.6)")
-    fns = {a: (lambda a=a: solve(a, tol=1e-10)) for a in (0.01, 0.1, 0.3, 0.6, 0.8, 0.9)}
-    t = _interleaved(fns, repeat)
-    for a, v in t.items():
-        print(f"  alpha={a:<5g} N={solve(a, tol=1e-10).modes:3d} {v * 1e6:8.1f} us  {v / t[0.6]:5.2f} x alpha=0.6")
+    alphas = (0.01, 0.1, 0.3, 0.6, 0.8, 0.85, 0.9)
+    for tol in (1e-4, 1e-10):
+        print(f"mor.solve at tol = {tol:g} across alpha (target: none in (0, 0.9] slower than alpha = 0.6); "
+              "wall, thread CPU")
+        t = _interleaved({a: (lambda a=a, tol=tol: solve(a, tol=tol)) for a in alphas}, repeat, cpu=True)
+        for a, (w, c) in t.items():
+            print(f"  alpha={a:<5g} N={solve(a, tol=tol).modes:3d} {w * 1e6:8.1f} us {w / t[0.6][0]:5.2f} x "
+                  f"alpha=0.6   cpu {c * 1e6:7.1f} us {c / t[0.6][1]:5.2f} x")
 
 
 def bench_many(n: int) -> None:
@@ -74,15 +86,17 @@ def bench_many(n: int) -> None:
 
     alpha = np.linspace(0.9 / n, 0.9, n)
     solve_many(alpha[:256], tol=1e-10)
-    best = np.inf
+    best = best_cpu = np.inf
     for _ in range(3):
+        c0 = time.thread_time()
         t0 = time.perf_counter()
         m = solve_many(alpha, tol=1e-10)
         best = min(best, time.perf_counter() - t0)
-    one = _interleaved({"solve": lambda: solve(0.6, tol=1e-10)}, 50)["solve"]
-    print(f"mor.solve_many: {n} rigid spheres, alpha in (0, 0.9], tol 1e-10: {n / best:,.0f} solves/s "
-          f"(target >= 20,000), {best / n * 1e6:.1f} us each = {best / n / one:.2f} x one mor.solve; "
-          f"all converged: {bool(m.converged.all())}")
+        best_cpu = min(best_cpu, time.thread_time() - c0)
+    one, one_cpu = _interleaved({"solve": lambda: solve(0.6, tol=1e-10)}, 50, cpu=True)["solve"]
+    print(f"mor.solve_many: {n} rigid spheres, alpha in (0, 0.9], tol 1e-10: {n / best:,.0f} solves/s wall, "
+          f"{n / best_cpu:,.0f} per CPU second (target >= 20,000 per core), {best_cpu / n * 1e6:.1f} us CPU each = "
+          f"{best_cpu / n / one_cpu:.2f} x one mor.solve; all converged: {bool(m.converged.all())}")
 
 
 def bench_startup() -> None:

@@ -67,3 +67,55 @@ def test_solve_many_broadcasts_flags_and_reports_errors():
         assert near.converged[0] and not near.converged[1] and near.error[1] == ""
         with pytest.raises(ConvergenceError):
             mor.solve_many([0.6, 0.97], tol=1e-12, allow_unconverged=False)
+
+
+@pytest.mark.parametrize("alpha", [0.2, 0.6, 0.9])
+def test_reciprocity_makes_JM_symmetric_and_gives_the_adjoint(alpha):
+    """The fast path's adjoint ``w = M^-T e_L`` (its rounding bound) comes from the fine solve
+    through ``J`` (the reciprocal theorem: ``J M`` symmetric); checked against a transposed
+    solve of the general truncation's own ``M``."""
+    N = 7
+    g = solve_modes(alpha, N, precision="double")
+    M = np.eye(2 * N) - g.S @ g.W
+    J, _ = rigid._reciprocity(N)
+    JM = J @ M
+    assert np.abs(JM - JM.T).max() <= 1e-13 * np.abs(JM).max()
+    _, X, _, _, _ = rigid._kernel(np.array([alpha]), None, N)
+    w = J @ X[0, 0, : 2 * N, 2]
+    e = np.zeros(2 * N)
+    e[N] = 1.0
+    ref = np.linalg.solve(M.T, e)
+    assert np.abs(w - ref).max() <= 1e-12 * np.abs(ref).max()
+
+
+def test_fast_path_gives_the_general_drivers_numbers_and_verdict(monkeypatch):
+    """mor.solve of a rigid sphere through the fast kernel (both truncations at once) and
+    through the general truncation solve, both under harmonic.refine: the same truncation, the
+    same K, D, V, dP+ to rounding, the same converged flag and the same estimates (up to the two
+    paths' own rounding bounds, which differ)."""
+    from types import SimpleNamespace
+
+    import mor.solver
+    from harmonic.settings import using
+    from mor import truncation
+
+    cases = [(a, t, 160) for a in (0.05, 0.6, 0.9) for t in (1e-4, 1e-10)] + [(0.97, 1e-12, 160), (0.9, 1e-10, 12)]
+
+    def run(a, tol, cap):
+        with using(max_modes=cap):             # 0.9 needs 18 modes for 1e-10: a cap of 12 leaves it unconverged
+            return mor.solve(a, 3.0, tol=tol, allow_unconverged=True)
+
+    fast = {c: run(*c) for c in cases}
+    monkeypatch.setattr(mor.solver, "_rigid_pair", lambda *a: {})
+    monkeypatch.setattr(truncation.rigid, "levels", lambda a, nc, nf: {nf: SimpleNamespace(rounding=math.inf)})
+    for (a, tol, cap), f in fast.items():
+        g = run(a, tol, cap)
+        assert (g.modes, g.converged) == (f.modes, f.converged), (a, tol)
+        rnd = f.modal.rounding + g.modal.rounding
+        for q in ("K", "D"):
+            assert abs(getattr(f, q) / getattr(g, q) - 1) <= max(rnd, 4e-16)
+        assert abs(f.V - g.V) <= max(rnd, 4e-16) * (abs(g.V_hat) + abs(g.V_tilde))
+        assert set(f.estimates) == set(g.estimates)
+        for k, e in g.estimates.items():
+            assert abs(f.estimates[k] - e) <= 0.05 * e + 4 * rnd, (a, tol, k)
+    assert not fast[(0.9, 1e-10, 12)].converged and fast[(0.9, 1e-10, 160)].converged
