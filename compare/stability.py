@@ -114,9 +114,13 @@ def coated_records(alphas, alpha0s, darcies, slips, poissons, with_bie: bool = T
         b, eb = (_try(lambda a=a, a0=a0, k=k, g=g: bie.solve(a, alpha0=a0, darcy=k, slip=g, tol=TOL))
                  if with_bie else (None, "skipped"))
         u, eu = _try(lambda a=a, a0=a0, k=k, g=g: ub.tube_poiseuille(a, alpha0=a0, darcy=k, slip=g))
-        Ks = []
+        Ks, first = [], None
         for nu in poissons:
             m, em = _try(lambda a=a, a0=a0, k=k, g=g, nu=nu: solve(a, alpha0=a0, darcy=k, slip=g, poisson=nu, tol=TOL))
+            # the skeleton's nu does not enter the fluid: each nu's solve is checked (K, bounds), but the
+            # traction-accurate truncation and the reflections come from the first (MorSolution.with_poisson)
+            s = first.with_poisson(nu) if first is not None and m is not None else m
+            first = first or m
             rec = {"kind": "coated", "alpha": a, "alpha0": a0, "darcy": k, "slip": g, "poisson": nu,
                    "mor": em or "ok", "bie": eb or "ok", "unbounded": eu or "ok"}
             if b is not None:
@@ -124,7 +128,7 @@ def coated_records(alphas, alpha0s, darcies, slips, poissons, with_bie: bool = T
             if u is not None:
                 _check_bounds(rec, "unbounded", u)
             if m is not None:
-                ur, eur = _try(lambda m=m: float(m.surface_displacement([0.0])[0]))
+                ur, eur = _try(lambda s=s: float(s.surface_displacement([0.0])[0]))
                 rec["finite_mor"] = _finite(m.K, m.D, m.V, m.dP_extra) and (ur is None or math.isfinite(ur))
                 rec["solid"] = eur or "ok"
                 _check_bounds(rec, "mor", m)
@@ -132,7 +136,7 @@ def coated_records(alphas, alpha0s, darcies, slips, poissons, with_bie: bool = T
                 if b is not None:
                     rec["agreement"] = _agree(m, b, m.error_estimate, b.error_estimate)
                 if u is not None:
-                    d1, k1 = m.contributions[0] if a <= 0.9 else (u.D, u.K)
+                    d1, k1 = s.contributions[0] if a <= 0.9 else (u.D, u.K)
                     rec["first_reflection"] = max(abs(u.K / k1 - 1), abs(u.D / d1 - 1)) / 1e-9
             out.append(rec)
         if len(Ks) > 1:

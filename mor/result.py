@@ -3,6 +3,7 @@ deformation, fields -- the lazy parts computed when first asked for."""
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import math
 from dataclasses import dataclass, field
@@ -257,6 +258,25 @@ class MorSolution:
         if self.coated:
             return solve_coating(self.response, self.modes_at(), self.poisson)
         return solve_elastic(self.alpha, self.tractions(), self.force)
+
+    #: lazy parts of the fluid problem alone, which the skeleton's Poisson ratio does not enter
+    _FLUID_CACHED = ("_field", "reflection_info", "residual_sphere", "problem", "residual_wall")
+
+    def with_poisson(self, poisson: float) -> MorSolution:
+        """The same coated cell with the skeleton's Poisson ratio ``poisson`` in ``[0, 1/2]``.
+
+        The fluid problem (K, D, V, dP+, the tractions) does not involve the skeleton (Chapter 4:
+        the coating's closure has no Poisson ratio), so the copy shares every fluid result
+        already computed -- the traction-accurate truncation, the reflection series -- and only
+        its deformation is solved again (the cost of a Poisson-ratio sweep is the solid's)."""
+        if not self.coated:
+            raise ParameterError("poisson: the rigid (elastic, incompressible) sphere has no Poisson ratio to change")
+        desc = dataclasses.replace(self.description, poisson=poisson)   # validates poisson
+        out = dataclasses.replace(self, poisson=desc.poisson, description=desc)
+        for name in self._FLUID_CACHED:
+            if name in self.__dict__:
+                out.__dict__[name] = self.__dict__[name]
+        return out
 
     def surface_displacement(self, theta: np.ndarray, which: str = "outer") -> np.ndarray:
         """``u_r^(0)(alpha, theta)``: leading-order, eps-free radial surface displacement

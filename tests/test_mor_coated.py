@@ -257,3 +257,20 @@ def test_vanishing_cell_is_the_poroelastic_particle():
         if prev is not None:
             assert dK < prev
         prev = dK
+
+
+def test_with_poisson_shares_the_fluid_and_solves_the_skeleton_again():
+    """A Poisson-ratio sweep re-solves only the skeleton: the copy's displacement equals a fresh
+    solve's at that ratio (and differs from the original's), with the same fluid truncation."""
+    m = solve(0.8, alpha0=0.4, darcy=1e-3, slip=1.0, poisson=0.25, tol=1e-8)
+    u = m.surface_displacement([0.0, 1.0])
+    for nu in (0.0, 0.5):
+        c = m.with_poisson(nu)
+        fresh = solve(0.8, alpha0=0.4, darcy=1e-3, slip=1.0, poisson=nu, tol=1e-8)
+        assert c.field_modal is m.field_modal and c.poisson == c.description.poisson == nu
+        assert np.array_equal(c.surface_displacement([0.0, 1.0]), fresh.surface_displacement([0.0, 1.0]))
+        assert not np.allclose(c.surface_displacement([0.0, 1.0]), u)
+    with pytest.raises(ParameterError, match="poisson"):
+        m.with_poisson(0.7)
+    with pytest.raises(ParameterError, match="Poisson"):
+        solve(0.5, tol=1e-8).with_poisson(0.3)
