@@ -118,7 +118,7 @@ def solve(
                      allow_unconverged, loop, t0)
     if not r.converged:
         r.check(result, allow_unconverged, "mor", f"alpha={particle.alpha!r}", f"{r.solution.N} modes, cap {cap_modes}")
-    if result.coated:
+    if particle.coated:
         result.model_validity = assess_result(result, gap=1.0 - particle.alpha, what="mor")
     return result
 

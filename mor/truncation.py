@@ -5,8 +5,6 @@ refinement driver :func:`harmonic.refine.refine`.
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from harmonic import faxen
@@ -21,12 +19,14 @@ EPS = np.finfo(float).eps
 
 def predicted_modes(alpha: float, tol: float) -> int:
     """Even modes for K, D to ``tol`` (:func:`harmonic.refine.modes_for_tol`), for the
-    tolerance times ``sqrt(1 - alpha)``: the truncation error's prefactor grows as the gap
-    closes (measured: at alpha = 0.9 the change from N = 7 to 9 is 1.1e-4, 25 times
-    ``exp(-5.3 * 7 * sqrt(0.1))``), so the plain rate left the first pair short of ``tol`` for
-    alpha >= 0.9 and a third truncation was solved; with the factor no alpha <= 0.9 needs one
-    at tol 1e-2 .. 1e-12."""
-    return modes_for_tol(alpha, tol * math.sqrt(1.0 - alpha))
+    tolerance over the truncation error's prefactor ``C = max(1, 0.3 (1 - alpha)**-1.5)``.
+
+    The error of K at ``N`` modes is about ``C exp(-5.3 N sqrt(1 - alpha))`` with a
+    prefactor that grows as the gap closes (measured: at most 0.3 for alpha <= 0.6, 3-5 at
+    0.8, 8 at 0.85, 15 at 0.9, 40 at 0.95); the plain rate left the first pair short of
+    ``tol`` for alpha >= 0.9, and a third truncation was solved.  With ``C`` none is needed
+    for alpha <= 0.98 at tol 1e-2 .. 1e-12, and ``N`` is unchanged for alpha <= 0.6."""
+    return modes_for_tol(alpha, tol / max(1.0, 0.3 * (1.0 - alpha) ** -1.5))
 
 
 def difference(force: float, velocity: float | None):
