@@ -48,8 +48,8 @@ def test_nearly_transparent_particle_is_a_clear_error_for_bie():
 
 @pytest.mark.slow
 def test_full_matrix_is_clean():
-    """The whole matrix of the issue (~100 s): every combination finite and agreeing, or a
-    clear error naming the regime."""
+    """The whole matrix of the issue (~90 s of CPU, over half of it bie's coated solves at
+    alpha >= 0.99): every combination finite and agreeing, or a clear error naming the regime."""
     recs = stability.run_matrix(quick=False)
     s = _assert_clean(recs)
     for method in ("mor", "unbounded"):
