@@ -138,7 +138,9 @@ def _reciprocity(N: int) -> tuple[np.ndarray, np.ndarray]:
 
 
 #: Scale of the pressure functional's border row (a power of two: exact): small enough that
-#: partial pivoting never picks it while eliminating the modal unknowns.
+#: partial pivoting does not pick it while eliminating the modal unknowns for alpha >~ 1e-12
+#: (the functional grows like 1 / alpha); below, the elimination through it is still a
+#: backward-stable solve of the bordered system (tests/test_many.py: to rounding at 1e-15).
 BORDER = 2.0**-40
 
 

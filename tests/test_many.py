@@ -12,7 +12,7 @@ from mor import rigid
 from mor.modal import solve_modes
 
 
-@pytest.mark.parametrize("alpha", [0.05, 0.3, 0.6, 0.9, 0.95])
+@pytest.mark.parametrize("alpha", [1e-15, 0.05, 0.3, 0.6, 0.9, 0.95])
 def test_pair_equals_the_general_solve_of_each_truncation(alpha):
     """One wall matrix for both truncations (the coarse is its sub-block), batched and single:
     the same K, D and unit pressure drops as solving each truncation on its own, to rounding
