@@ -18,7 +18,7 @@ against the references of :mod:`compare.references`; measures the speed-accuracy
 
 Parts: :mod:`compare.report_rows` (the tables), :mod:`compare.report_checks` (the
 cross-checks), :mod:`compare.report_figures`, :mod:`compare.report_markdown`,
-:mod:`compare.report_cytometry` (the cytometry section; the sections are :data:`SECTIONS`).
+:mod:`compare.report_cytometry`, :mod:`compare.report_fsi` (the later sections: :data:`SECTIONS`).
 
 The exit status is 1 when a cross-check fails (so the job doubles as a validation run),
 2 for bad input or an unwritable folder (nothing half-written: the folder is assembled in a
@@ -40,7 +40,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import report_cytometry, stability
+from . import report_cytometry, report_fsi, stability
 from .report_checks import Check
 from .report_checks import checks as check_all
 from .report_figures import figures as draw
@@ -50,10 +50,10 @@ from .report_rows import FULL_ALPHAS, QUICK_ALPHAS, coated_rows, rigid_rows, unb
 __all__ = ["Check", "MARKER", "SECTIONS", "main_job"]
 
 #: The sections after the tube tables, in order: each ``section(folder, quick, progress) ->
-#: (checks, markdown lines)`` computes its part, writes its own figures and JSON into ``folder``
-#: and returns its cross-checks (:class:`Check`) and its lines of report.md.  A new chapter
-#: (e.g. the fsi section) adds its function here.
-SECTIONS = (report_cytometry.section,)
+#: (checks, markdown lines[, figure names])`` computes its part, writes its own figures and JSON
+#: into ``folder`` and returns its cross-checks (:class:`Check`), its lines of report.md and the
+#: figures to list under "Figures" (a section that embeds its own figure returns two items).
+SECTIONS = (report_cytometry.section, report_fsi.section)
 
 
 def _extras(quick: bool, progress: bool):
@@ -115,9 +115,10 @@ def _assemble(tmp: Path, quick: bool, progress: bool, t0: float) -> list[Check]:
     figures = draw(tmp, rows, quick, coated=coated, fronts=fronts)
     lines: list[str] = []
     for section in SECTIONS:
-        sec_checks, sec_lines = section(tmp, quick, progress)
-        checks += sec_checks
-        lines += sec_lines
+        part = section(tmp, quick, progress)
+        checks += part[0]
+        lines += part[1]
+        figures += part[2] if len(part) > 2 else []
     elapsed = time.perf_counter() - t0
     payload = {"warm_up_s": warm_s, "rows": rows, "coated": coated, "unbounded": unbounded,
                "speed_accuracy": fronts,
