@@ -15,6 +15,7 @@ from .table import Table, compute, version
 
 FIELDS = ("alpha", "young", "eps", "area", "deform", "volume", "area_raw", "deform_raw", "reach",
           "simple", "error_estimate")
+OPTIONAL = ("point_estimate", "eps_reached")        # non-linear models
 
 
 def folder() -> Path:
@@ -30,20 +31,25 @@ def key(model, channel, alpha, young, tol) -> str:
     return hashlib.sha256(text.encode()).hexdigest()[:24]
 
 
-def cached_table(model, channel, *, alpha, young, tol: float = 1e-8, use_cache: bool = True) -> Table:
-    """:func:`cytometry.table.compute`, through the cache (a damaged entry is recomputed)."""
+def cached_table(model, channel, *, alpha, young, tol: float | None = None, use_cache: bool = True) -> Table:
+    """:func:`cytometry.table.compute`, through the cache (a damaged entry is recomputed); ``tol``
+    defaults to the model's own (``default_tol``)."""
+    tol = model.default_tol if tol is None else tol
     path = folder() / f"{key(model, channel, alpha, young, tol)}.npz"
     if use_cache and path.is_file():
         try:
             with np.load(path) as d:
                 ur, ut = d["u_r"], d["u_t"]
                 fields = {k: d[k] for k in FIELDS}
+                fields.update({k: d[k] for k in OPTIONAL if k in d.files})
                 ind = {k[4:]: d[k] for k in d.files if k.startswith("ind_")}
+                flags = [str(f) for f in d["flags"]] if "flags" in d.files else []
+                elapsed = float(d["elapsed_s"]) if "elapsed_s" in d.files else 0.0
             from .table import _indicator_table
 
             if set(ind) == set(_indicator_table(model, fields["alpha"][:1], fields["eps"][0, :1])):
-                return Table(model=model, channel=channel, indicators=ind, tol=tol, elapsed_s=0.0,
-                             displacement=(ur, ut) if ur.size else None, **fields)
+                return Table(model=model, channel=channel, indicators=ind, tol=tol, elapsed_s=elapsed,
+                             flags=flags, displacement=(ur, ut) if ur.size else None, **fields)
         except (OSError, KeyError, ValueError):
             pass
     t = compute(model, channel, alpha=alpha, young=young, tol=tol)
@@ -52,7 +58,9 @@ def cached_table(model, channel, *, alpha, young, tol: float = 1e-8, use_cache: 
             path.parent.mkdir(parents=True, exist_ok=True)
             u = t.displacement or (np.zeros(0), np.zeros(0))
             tmp = path.with_suffix(".tmp.npz")
-            np.savez(tmp, u_r=u[0], u_t=u[1], **{k: getattr(t, k) for k in FIELDS},
+            opt = {k: getattr(t, k) for k in OPTIONAL if getattr(t, k) is not None}
+            np.savez(tmp, u_r=u[0], u_t=u[1], **{k: getattr(t, k) for k in FIELDS}, **opt,
+                     flags=np.array(t.flags, dtype=str), elapsed_s=t.elapsed_s,
                      **{f"ind_{k}": v for k, v in t.indicators.items()})
             os.replace(tmp, path)
         except OSError:

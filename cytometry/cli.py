@@ -20,6 +20,8 @@ DEFAULT_EMODULUS = "0.3:30:100"
 QUERY_ALPHA = "0.05:0.95:91"
 QUERY_EMODULUS = "0.1:100:91"
 DEFAULT_LINES = "0.5,0.75,1,1.5,2,3,5,7.5,10"
+FINITE_ALPHA = "0.3:0.8:6"          # finite: one fsi solve per point (the table and the query)
+FINITE_EMODULUS = "1.5:15:6"
 
 
 def _range(text: str) -> tuple[float, float, int]:
@@ -54,8 +56,9 @@ def _common(p: argparse.ArgumentParser, query: bool = False) -> None:
     m = p.add_argument_group("model")
     m.add_argument("--model", default="linear", choices=["linear", "coated", "finite"],
                    help="linear: leading-order elastic sphere (E = 3 mu_s); coated: hydrogel-coated cell "
-                        "or bead (E = 2(1+nu) mu_s of the skeleton, outer surface imaged); finite: finite "
-                        "deformation (needs the fsi package, not on main yet)")
+                        "or bead (E = 2(1+nu) mu_s of the skeleton, outer surface imaged); finite: "
+                        "neo-Hookean sphere at finite deformation (fsi route B, one solve per grid point: "
+                        "minutes; points beyond fsi's reach are left out)")
     m.add_argument("--core-fraction", type=float, default=None, metavar="F",
                    help="coated: cell (core) radius over the imaged radius, in [0, 1) (default 0.5)")
     m.add_argument("--darcy", type=float, default=None, metavar="K",
@@ -65,11 +68,15 @@ def _common(p: argparse.ArgumentParser, query: bool = False) -> None:
     m.add_argument("--poisson", type=float, default=None, metavar="NU",
                    help="coated: Poisson's ratio of the skeleton in [0, 0.5] (default 0.25)")
     t = p.add_argument_group("table")
-    t.add_argument("--alpha", type=_range, default=_range(QUERY_ALPHA if query else DEFAULT_ALPHA),
-                   metavar="START:STOP:NUM", help="blockages r_cell / R (linear spacing)")
-    t.add_argument("--emodulus", type=_range, default=_range(QUERY_EMODULUS if query else DEFAULT_EMODULUS),
-                   metavar="START:STOP:NUM", help="Young's moduli in kPa (geometric spacing)")
-    t.add_argument("--tol", type=float, default=1e-8, help="tolerance of each solve (relative)")
+    t.add_argument("--alpha", type=_range, default=None, metavar="START:STOP:NUM",
+                   help=f"blockages r_cell / R (linear spacing; default {QUERY_ALPHA if query else DEFAULT_ALPHA}, "
+                        f"finite {FINITE_ALPHA})")
+    t.add_argument("--emodulus", type=_range, default=None, metavar="START:STOP:NUM",
+                   help=f"Young's moduli in kPa (geometric spacing; default "
+                        f"{QUERY_EMODULUS if query else DEFAULT_EMODULUS}, finite {FINITE_EMODULUS})")
+    t.add_argument("--tol", type=float, default=None,
+                   help="tolerance of each solve (relative; default 1e-8, finite 1e-4 on V and alpha x 1e-4 "
+                        "tube radii on the surface)")
     t.add_argument("--no-cache", action="store_true", help="do not read or write the table cache")
 
 
@@ -85,7 +92,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     lut.add_argument("--feature", default="area_um", choices=["area_um", "volume"], help="first column")
     lut.add_argument("--refine", type=int, default=4,
                      help="write an alpha grid this many times denser (spline of the displacement; for "
-                          "dclab's linear interpolation where the isoelastics crowd)")
+                          "dclab's linear interpolation where the isoelastics crowd); finite: alpha and "
+                          "E both, splines of the features through the solved points")
     lut.add_argument("--small-strain-only", action="store_true",
                      help="write only points whose small-strain indicators (2.34), (2.37) are <= 0.3")
     lut.add_argument("-o", "--output", required=True, help="output .txt file")
@@ -124,9 +132,12 @@ def _table(a):
     channel = Channel.from_user_units(width_um=a.channel_width, radius_um=a.channel_radius,
                                       flow_rate_ul_s=a.flow_rate, viscosity_mpa_s=a.viscosity,
                                       convention=a.convention)
-    e0, e1, ne = a.emodulus
+    query = a.cytometry_command == "emodulus"
+    finite = a.model == "finite"
+    e0, e1, ne = a.emodulus or _range(FINITE_EMODULUS if finite else QUERY_EMODULUS if query else DEFAULT_EMODULUS)
     young = grid((e0 * 1e3, e1 * 1e3, ne), "emodulus", geometric=True)
-    alpha = grid(a.alpha, "alpha", geometric=False)
+    alpha = grid(a.alpha or _range(FINITE_ALPHA if finite else QUERY_ALPHA if query else DEFAULT_ALPHA),
+                 "alpha", geometric=False)
     return cached_table(model, channel, alpha=alpha, young=young, tol=a.tol, use_cache=not a.no_cache)
 
 
@@ -157,8 +168,13 @@ def run(a: argparse.Namespace) -> int:
         path = dclabfmt.write_lut(t, a.output, a.feature, a.small_strain_only, a.refine)
     else:
         path = dclabfmt.write_isoelastics(t, a.output, [x * 1e3 for x in a.lines], a.feature)
-    v = t.meta()["validity"]
-    if v["beyond_threshold"]:
+    meta = t.meta()
+    v = meta["validity"]
+    if "finite" in meta:
+        f = meta["finite"]
+        print(f"tubeflow: {f['points_solved']} fsi solves in {f['elapsed_s']:.0f} s; {f['points_left_out']} grid "
+              f"points left out (beyond fsi's reach or unconverged: listed in the metadata's flags)", file=sys.stderr)
+    elif v["beyond_threshold"]:
         print(f"tubeflow: warning: {v['beyond_threshold']} of {v['physical_points']} points beyond the "
               f"small-strain indicators (> {v['threshold']}): counted in the metadata", file=sys.stderr)
     print(path)

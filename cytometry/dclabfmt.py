@@ -47,8 +47,10 @@ def metadata(table: Table, kind: str, feature: str) -> dict:
         "date": datetime.date.today().isoformat(),
         "dimensionality": "2Daxis",
         "identifier": identifier(table),
-        "method": "analytical (semi-analytic: method of reflections + harmonic elasticity)",
-        "model": {"linear": "linear elastic", "coated": "poroelastic coating (linear)"}.get(
+        "method": "numerical (boundary integrals + finite elements, fsi route B)" if table.model.name == "finite"
+        else "analytical (semi-analytic: method of reflections + harmonic elasticity)",
+        "model": {"linear": "linear elastic", "coated": "poroelastic coating (linear)",
+                  "finite": "hyper-elastic (incompressible neo-Hookean), finite deformation"}.get(
             table.model.name, table.model.name),
         "software": "tubeflow",
         "summary": f"{kind} of the tubeflow '{table.model.name}' model, {feature} vs deform",
@@ -92,7 +94,8 @@ def write_lut(table: Table, path: str | Path, feature: str = "area_um",
     clear of the wall; with ``small_strain_only`` also only those within the indicators).
 
     ``refine``: write the rows of an ``alpha`` grid this many times denser
-    (:func:`cytometry.table.refine`), for dclab's linear interpolation."""
+    (:func:`cytometry.table.refine`), for dclab's linear interpolation; a non-linear model's
+    table is refined in ``alpha`` and ``E`` alike (:func:`cytometry.table.refine_features`)."""
     path = Path(path)
     table = refine_table(table, refine)
     data = lut_points(table, feature, small_strain_only)
@@ -104,7 +107,11 @@ def write_lut(table: Table, path: str | Path, feature: str = "area_um",
                                       "error_estimate_with_refinement": float(np.max(table.error_estimate))}
     notes = [f"Lookup table written by tubeflow {meta['tubeflow']['tubeflow_version']} (model "
              f"'{table.model.name}').",
-             "Points: the (alpha, E) grid; a curve crossing the wall or itself is left out.",
+             "Points: the (alpha, E) grid; a curve crossing the wall or itself is left out."]
+    if table.point_estimate is not None:
+        notes += ["Finite deformation: one fsi solve per grid point; points fsi does not reach (or",
+                  "converge) are left out, never extrapolated (metadata: tubeflow.finite, flags)."]
+    notes += [
              "Small-strain indicators (2.34), (2.37) beyond 0.3 are counted in the metadata."]
     path.write_text(_header(meta, [feature, "deform", "emodulus"], notes) + _rows(data))
     return path

@@ -88,6 +88,10 @@ class Inverse:
     """
 
     def __init__(self, table: Table):
+        if table.displacement is None:           # a non-linear model: scattered inverse
+            self._scattered(table)
+            return
+        self._points = None
         if table.alpha.size < 8 or table.young.size < 8:
             raise ParameterError("the inverse needs a table of at least 8 x 8 nodes")
         self.table = table
@@ -108,6 +112,44 @@ class Inverse:
         self._valid = table.valid
         self._u = None if table.displacement is None else CubicSpline(a, np.stack(table.displacement), axis=1)
 
+    def _scattered(self, table: Table) -> None:
+        """A table with left-out points (a non-linear model beyond its solver's reach): refined
+        (:func:`cytometry.table.refine_features`, x4) and inverted by scattered interpolation of
+        ``(alpha, ln E)`` over its valid points in ``(area / R^2, ln deform)`` -- Clough-Tocher
+        (C1 cubic), with its difference from the piecewise-linear interpolant (plus the
+        refinement's bound) as the estimate; outside the valid points' triangulation, or in a
+        grid cell with a left-out corner, nothing is returned."""
+        from scipy.interpolate import CloughTocher2DInterpolator, LinearNDInterpolator
+
+        from .table import refine_features
+
+        if table.valid.sum() < 9:
+            raise ParameterError("the inverse needs a table with at least 9 valid points")
+        self.table = table
+        dense = refine_features(table, 4) if table.alpha.size * table.young.size < 2500 else table
+        self._dense = dense
+        ok = dense.valid
+        R2 = table.channel.radius ** 2
+        x = np.column_stack([dense.area[ok] / R2, np.log(dense.deform[ok])])
+        self._scale = (np.ptp(x[:, 0]), np.ptp(x[:, 1]))
+        xs = x / self._scale
+        y = np.column_stack([np.broadcast_to(dense.alpha[:, None], ok.shape)[ok],
+                             np.broadcast_to(np.log(dense.young)[None, :], ok.shape)[ok]])
+        self._points = (CloughTocher2DInterpolator(xs, y), LinearNDInterpolator(xs, y))
+        self._bound = float(np.nanmax(dense.error_estimate)) if dense is not table else 0.0
+        self._u = None
+        self._valid = dense.valid
+
+    def _many_scattered(self, Ad: np.ndarray, L: np.ndarray):
+        ct, lin = self._points
+        q = np.column_stack([Ad / self._scale[0], L / self._scale[1]])
+        y, y1 = ct(q), lin(q)
+        a, s = y[:, 0], y[:, 1]
+        est = np.abs(np.expm1(y1[:, 1] - s)) + self._bound
+        resid = np.where(np.isfinite(s), 0.0, np.inf)
+        a, s = np.nan_to_num(a, nan=self.table.alpha[0]), np.nan_to_num(s, nan=np.log(self.table.young[0]))
+        return a, s, resid, est
+
     def _physical(self, a: np.ndarray, s: np.ndarray, eps: np.ndarray) -> np.ndarray:
         """Whether the imaged curves at ``(alpha, eps)`` are simple and clear of the wall:
         measured on the displacement interpolated in alpha (linear models), else on the
@@ -116,14 +158,18 @@ class Inverse:
             ur, ut = self._u(a)
             z, rho = surface_curves(a, ur, ut, eps, paired=True)
             return contour.simple(z, rho) & (rho.max(-1) < 1.0)
-        t = self.table  # pragma: no cover - non-linear models
+        if self._points is None:
+            return self._cells(self.table, a, s) & (self.reach.ev(a, s) < 1.0)
+        return self._cells(self._dense, a, s)
+
+    def _cells(self, t: Table, a: np.ndarray, s: np.ndarray) -> np.ndarray:
         ls = np.log(t.young)
         out = np.zeros(a.shape, dtype=bool)
-        for k in range(a.size):
+        for k in range(a.size):       # every corner of the grid cell around the point is valid
             i = min(int(np.searchsorted(t.alpha, a[k])), t.alpha.size - 1)
             j = min(int(np.searchsorted(ls, s[k])), t.young.size - 1)
             out[k] = self._valid[max(i - 1, 0):i + 1, max(j - 1, 0):j + 1].all()
-        return out & (self.reach.ev(a, s) < 1.0)
+        return out
 
     def many(self, area, deform) -> dict[str, np.ndarray]:
         """Invert many measured cells at once (arrays; area in m^2).
@@ -142,11 +188,14 @@ class Inverse:
             raise ParameterError("deform must lie in (0, 1)")
         t = self.table
         Ad, L = A / t.channel.radius**2, np.log(D)
-        _, idx = self._tree.query(np.column_stack([Ad / self._scale[0], L / self._scale[1]]))
-        a, s, resid = self.fine.solve(self._nodes[idx, 0], self._nodes[idx, 1], Ad, L)
-        est = np.zeros_like(s)
-        for coarse in self.coarse:
-            est = np.maximum(est, np.abs(np.expm1(coarse.solve(a, s, Ad, L)[1] - s)))
+        if self._points is not None:
+            a, s, resid, est = self._many_scattered(Ad, L)
+        else:
+            _, idx = self._tree.query(np.column_stack([Ad / self._scale[0], L / self._scale[1]]))
+            a, s, resid = self.fine.solve(self._nodes[idx, 0], self._nodes[idx, 1], Ad, L)
+            est = np.zeros_like(s)
+            for coarse in self.coarse:
+                est = np.maximum(est, np.abs(np.expm1(coarse.solve(a, s, Ad, L)[1] - s)))
         E = np.exp(s)
         eps = t.channel.eps(E, t.model.young_per_shear)
         status = np.where(resid > 1e-9, 1, 0)

@@ -9,8 +9,9 @@
   ``alpha0 = core_fraction * alpha``, Darcy number ``darcy = kappa_0 / R^2`` (tube units),
   Beavers-Joseph slip ``gamma``, Poisson's ratio ``nu`` of the skeleton; the imaged surface is
   the outer one, (4.73)-(4.76).  Also linear in ``eps``; ``E = 2 (1 + nu) mu_s``.
-* ``finite`` -- finite deformation (the fsi package, issue 11).  Not on main yet: asking for it
-  raises one clear error.  :class:`FiniteModel` is the single place to switch it on.
+* ``finite`` -- finite deformation (the fsi package, route B): the neo-Hookean sphere of
+  Section 2.5 at each ``(alpha, eps)``, no scaling in ``eps``; :func:`finite_solver` is the
+  single switch (``None``, and one clear error, without NGSolve).
 
 A model's :meth:`shapes` returns the generating curves ``(z, rho)`` of the imaged surface for
 a vector of ``eps`` (tube units, equispaced polar angle from the front pole), with the
@@ -27,6 +28,7 @@ import numpy as np
 
 from harmonic import validate, validity
 from harmonic.exceptions import ModelBreakdownWarning, ParameterError
+from harmonic.validity import ValidityWarning
 
 N_THETA = 129          # samples pole to pole: spectral contour quadrature to ~1e-13 up to alpha 0.9
 
@@ -46,7 +48,11 @@ class Shapes:
     error_estimate : float
         Relative error estimate of the displacement (the solver's traction estimate).
     flags : tuple of str
-        Warnings raised by the solver (e.g. a model breakdown of the coating).
+        Warnings raised by the solver (e.g. a model breakdown of the coating), points left out.
+    estimates : ndarray or None
+        Per-``eps`` estimates (non-linear models; NaN where a point is left out).
+    eps_reached : float
+        The largest ``eps`` the solver reached (``inf``: all of them).
     """
 
     z: np.ndarray
@@ -55,6 +61,8 @@ class Shapes:
     indicators: dict[str, np.ndarray]
     error_estimate: float
     flags: tuple[str, ...] = ()
+    estimates: np.ndarray | None = None      # per eps (non-linear models)
+    eps_reached: float = math.inf            # the largest eps the solver reached
 
 
 def _theta(n: int) -> np.ndarray:
@@ -93,6 +101,7 @@ class LinearModel:
     name: str = field(default="linear", init=False)
     young_per_shear: float = field(default=3.0, init=False)
     linear: bool = field(default=True, init=False)
+    default_tol: float = field(default=1e-8, init=False)
 
     def params(self) -> dict:
         return {"model": "linear", "solid": "incompressible linear elastic sphere, E = 3 mu_s",
@@ -174,45 +183,174 @@ class CoatedModel(LinearModel):
         return ur, ut, max(s.error_estimate, s.traction_error_estimate), flags
 
 
-FINITE_MESSAGE = ("model 'finite' (finite deformation) needs tubeflow's fsi package (issue 11), "
-                  "which is not on main yet; use --model linear or coated")
+FINITE_MESSAGE = ("model 'finite' (finite deformation) needs tubeflow's fsi package with NGSolve "
+                  "(pip install ngsolve); use --model linear or coated")
+FINITE_TOL = 1e-4        # default tolerance of a finite table: route B's estimates sit at 1e-8 .. 1e-5
+
+
+@dataclass(frozen=True)
+class FiniteSweep:
+    """One size at finite deformation over increasing strains (what :func:`finite_solver` returns).
+
+    Attributes
+    ----------
+    z, rho : ndarray, shape (len(eps), n)
+        Imaged generating curves at equispaced reference polar angles (front pole first); NaN
+        rows where no converged solution exists.
+    estimate : ndarray (len(eps),)
+        Relative error estimate of the displacement, ``surface_error / max |x - X|`` (fsi's one
+        refinement of every resolution), NaN where left out.
+    velocity_estimate : ndarray (len(eps),)
+        fsi's relative estimate of the particle velocity.
+    eps_reached : float
+        The largest strain the continuation reached (``inf``: the whole sweep).
+    cause : str or None
+        What stopped it (``ContinuationError.cause``: newton, contact, inversion, nonfinite).
+    flags : tuple of str
+        Points left out (beyond the reach, or unconverged) and warnings of the solves.
+    """
+
+    z: np.ndarray
+    rho: np.ndarray
+    estimate: np.ndarray
+    velocity_estimate: np.ndarray
+    eps_reached: float
+    cause: str | None
+    flags: tuple[str, ...] = ()
+
+
+def _per_point_sweep(alpha: float, eps_values, force: float = 0.0, *, tol: float, surface_tol: float,
+                     samples: int, allow_unconverged: bool = True):
+    """The contract of ``fsi.coupled.sweep`` by public calls: one :func:`fsi.solve` (route B,
+    each continued from eps = 0) per strain in increasing order, stopping at the first strain
+    the continuation cannot reach.  Returns ``(solutions, ContinuationError or None)``; a point
+    whose refined solve fails after the ramp reached it (fsi.continuation.StepFailure, which
+    fsi.solve lets through there) is that exception in the list."""
+    import fsi
+    from fsi.continuation import StepFailure
+
+    out = []
+    for e in eps_values:
+        try:
+            out.append(fsi.solve(alpha, float(e), force, route="coupled", tol=tol, surface_tol=surface_tol,
+                                 samples=samples, allow_unconverged=allow_unconverged))
+        except fsi.ContinuationError as err:
+            return out, err
+        except StepFailure as fail:      # the refined solve's iteration failed after the ramp reached e
+            out.append(fail)
+    return out, None
+
+
+def _fsi_sweep(alpha: float, eps: np.ndarray, tol: float, n: int = N_THETA) -> FiniteSweep:
+    """Route B of :mod:`fsi` (bie on the deformed shape + a neo-Hookean finite-element sphere)
+    at the strains ``eps`` (any order; solved in increasing order, each point continued from
+    the previous one where fsi offers it -- ``fsi.coupled.sweep`` -- else from eps = 0).
+
+    ``tol`` is the relative tolerance of V and, times ``alpha``, of the surface (tube radii).
+    A point fsi does not reach or does not converge is NaN and named in ``flags``: nothing is
+    extrapolated."""
+    from fsi import coupled
+
+    sweep = getattr(coupled, "sweep", _per_point_sweep)
+    eps = np.asarray(eps, dtype=float)
+    order = np.argsort(eps)
+    m = eps.size
+    z, rho = np.full((m, n), np.nan), np.full((m, n), np.nan)
+    est, vest = np.full(m, np.nan), np.full(m, np.nan)
+    flags = []
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        sols, err = sweep(alpha, eps[order], 0.0, tol=tol, surface_tol=tol * alpha, samples=n,
+                          allow_unconverged=True)
+    for k, s in zip(order, sols):
+        if isinstance(s, Exception):
+            flags.append(f"eps = {eps[k]:.4g} left out: fsi's refined solve failed ({s})")
+            continue
+        if not s.converged:
+            flags.append(f"eps = {eps[k]:.4g} left out: unconverged (V estimate {s.error_estimate:.2g}, "
+                         f"surface {s.surface_error:.2g} > {tol * alpha:.2g})")
+            continue
+        sf = s.surface
+        z[k], rho[k] = sf.z, sf.rho
+        est[k] = s.surface_error / max(float(np.max(np.hypot(sf.u_z, sf.u_rho))), 1e-300)
+        vest[k] = s.error_estimate
+    reached = math.inf if err is None else float(err.eps_reached)
+    if err is not None:
+        beyond = eps[order[len(sols):]]
+        flags.append(f"eps >= {beyond.min():.4g} left out ({beyond.size} points): fsi's continuation stopped "
+                     f"at eps = {reached:.4g} ({err.cause})")
+    flags += sorted({f"{w.category.__name__}: {str(w.message).splitlines()[0]}" for w in caught
+                     if issubclass(w.category, (ModelBreakdownWarning, ValidityWarning))})
+    return FiniteSweep(z, rho, est, vest, reached, None if err is None else err.cause, tuple(flags))
 
 
 def finite_solver():
-    """The switch for ``finite``: the fsi entry point, ``None`` while fsi is not on main.
+    """The switch for ``finite``: the fsi entry point, ``None`` where fsi cannot run (no NGSolve).
 
-    When fsi lands, return its solver here: a callable ``(alpha, eps, tol) -> (z, rho, estimate)``
-    giving the imaged generating curve (front pole first, :data:`N_THETA` equispaced polar
-    angles) of the particle at finite strain ``eps``.  Nothing else needs to change.
+    Returns a callable ``(alpha, eps, tol, n) -> FiniteSweep``: the imaged generating curves
+    (front pole first, ``n`` equispaced reference polar angles) of the particle at the finite
+    strains ``eps``, with their error estimates and the strains fsi did not reach.
     """
-    return None
+    try:
+        from fsi.ngs import require
+
+        require()
+        import fsi.coupled  # noqa: F401
+    except ImportError:
+        return None
+    return _fsi_sweep
 
 
 @dataclass(frozen=True)
 class FiniteModel:
     """Finite deformation through :mod:`fsi` (see :func:`finite_solver`): one non-linear solve
-    per ``(alpha, eps)``, no scaling in ``eps``."""
+    per ``(alpha, eps)``, no scaling in ``eps``.
+
+    The particle is the incompressible neo-Hookean sphere of Section 2.5 (``E = 3 mu_s``),
+    force free in the Poiseuille flow; the fluid is route B of fsi (bie on the current shape,
+    curved high-order finite elements for the solid), the imaged surface its deformed interface
+    (both displacement components).  Not linear in ``eps``: a table costs one fsi solve per
+    grid point, and points beyond fsi's reach (route B: eps ~ 1.27, 0.41, 0.25 at alpha = 0.2,
+    0.6, 0.8) are left out and recorded.
+    """
 
     name: str = field(default="finite", init=False)
     young_per_shear: float = field(default=3.0, init=False)
     linear: bool = field(default=False, init=False)
+    default_tol: float = field(default=FINITE_TOL, init=False)
 
     def __post_init__(self) -> None:
         if finite_solver() is None:
             raise ParameterError(FINITE_MESSAGE)
 
-    def params(self) -> dict:  # pragma: no cover - until fsi lands
-        return {"model": "finite", "solid": "incompressible neo-Hookean sphere (2.5), E = 3 mu_s",
-                "fluid": "fsi (finite deformation)"}
+    def params(self) -> dict:
+        from fsi import coupled
 
-    def shapes(self, alpha: float, eps: np.ndarray, *, tol: float = 1e-8,
-               n: int = N_THETA) -> Shapes:  # pragma: no cover
-        solver = finite_solver()
+        return {"model": "finite", "solid": "incompressible neo-Hookean sphere (2.5), E = 3 mu_s",
+                "fluid": "fsi route B: boundary integrals on the deformed shape + finite-element solid "
+                         "(NGSolve), force free in the Poiseuille flow",
+                "surface": "deformed interface at equispaced reference polar angles (both components)",
+                "continuation": "fsi.coupled.sweep (warm-started in eps)" if hasattr(coupled, "sweep")
+                else "fsi.solve per point (each continued from eps = 0)",
+                "tolerance": "relative on V; times alpha on the surface (tube radii)",
+                "estimate": "surface_error / max |displacement| per point (one refinement of every "
+                            "resolution of route B)"}
+
+    def core(self, alpha: float) -> float | None:
+        return None
+
+    def shapes(self, alpha: float, eps: np.ndarray, *, tol: float = FINITE_TOL, n: int = N_THETA) -> Shapes:
+        """Imaged curves at the strains ``eps``: NaN rows where fsi does not reach or converge
+        (named in ``flags``); ``error_estimate`` the largest of the points' estimates, each in
+        ``estimates``."""
+        alpha = validate.interval("alpha", alpha, 0.0, 1.0)
         eps = validate.reals("eps", eps)
-        out = [solver(alpha, float(e), tol) for e in eps]
-        z = np.array([o[0] for o in out])
-        rho = np.array([o[1] for o in out])
-        return Shapes(z, rho, eps, strain_indicators(alpha, eps), max(o[2] for o in out))
+        if np.any(eps <= 0):
+            raise ParameterError("eps must be > 0 for the finite model")
+        sw = finite_solver()(alpha, eps, validate.tolerance(tol), n)
+        ok = np.isfinite(sw.estimate)
+        return Shapes(sw.z, sw.rho, eps, strain_indicators(alpha, eps), float(np.max(sw.estimate[ok], initial=0.0)),
+                      sw.flags, sw.estimate, sw.eps_reached)
 
 
 MODELS = {"linear": LinearModel, "coated": CoatedModel, "finite": FiniteModel}

@@ -63,9 +63,13 @@ class Table:
     indicators : dict of ndarray (na, nE)
         Small-strain indicators (2.34), (2.37) (and (3.102) for a coating).
     error_estimate : ndarray (na,)
-        Relative error estimate of each solve.
+        Relative error estimate of each solve (the largest of the row's points for ``finite``).
     flags : list of str
-        Warnings of the solves (e.g. coating breakdowns), with the alpha they came from.
+        Warnings of the solves (e.g. coating breakdowns), points left out, with their alpha.
+    point_estimate : ndarray (na, nE) or None
+        Per-point estimates of a non-linear model (NaN where left out).
+    eps_reached : ndarray (na,) or None
+        The largest eps a non-linear model's solver reached per size (``inf``: the whole row).
     """
 
     model: object
@@ -86,6 +90,8 @@ class Table:
     elapsed_s: float
     flags: list[str] = field(default_factory=list)
     displacement: tuple[np.ndarray, np.ndarray] | None = field(default=None, repr=False)
+    point_estimate: np.ndarray | None = None
+    eps_reached: np.ndarray | None = None
 
     @property
     def valid(self) -> np.ndarray:
@@ -128,6 +134,17 @@ class Table:
                                               for k, v in self.indicators.items()}},
                "error_estimate_max": float(np.max(self.error_estimate)),
                "flags": self.flags}
+        if self.point_estimate is not None:
+            pe = self.point_estimate
+            solved = np.isfinite(pe)
+            out["finite"] = {
+                "points_solved": int(solved.sum()), "points_left_out": int((~solved).sum()),
+                "left_out": "beyond the continuation's reach or unconverged: not in the table, never extrapolated",
+                "eps_reached": {f"{a:.6g}": (None if not np.isfinite(e) else float(e))
+                                for a, e in zip(self.alpha, self.eps_reached)},
+                "estimate_max": float(np.max(pe[solved])) if solved.any() else None,
+                "estimate_median": float(np.median(pe[solved])) if solved.any() else None,
+                "elapsed_s": float(self.elapsed_s)}
         return out
 
 
@@ -147,29 +164,33 @@ def grid(spec, name: str, geometric: bool) -> np.ndarray:
 
 
 def compute(model, channel: Channel, *, alpha=DEFAULT_ALPHAS, young=DEFAULT_YOUNG,
-            tol: float = 1e-8, n: int = N_THETA) -> Table:
+            tol: float | None = None, n: int = N_THETA) -> Table:
     """The table of ``model`` in ``channel`` on the grid ``alpha x young``.
 
     Parameters
     ----------
     model : cytometry.models model
-        ``linear``, ``coated`` (or ``finite`` once it exists).
+        ``linear``, ``coated`` (one solve per ``alpha``) or ``finite`` (one fsi solve per
+        point; points fsi does not reach or converge are NaN, not :attr:`Table.valid`, and
+        named in ``flags``).
     channel : Channel
         Geometry, flow rate and viscosity (SI).
     alpha : (start, stop, num) or sequence
         Blockages ``r_cell / R`` in (0, 1) (linear spacing from a triple).
     young : (start, stop, num) or sequence
         Young's moduli (Pa; geometric spacing from a triple).
-    tol : float
-        Tolerance of each solve (relative, on the surface tractions).
+    tol : float, optional
+        Tolerance of each solve (relative: on the surface tractions for the linear models, on
+        V and the surface for ``finite``); default the model's ``default_tol`` (1e-8, 1e-4).
     """
     t0 = time.perf_counter()
     a = grid(alpha, "alpha", geometric=False)
     if a[0] <= 0 or a[-1] >= 1:
         raise ParameterError(f"alpha grid must lie in (0, 1), got [{a[0]:g}, {a[-1]:g}]")
     E = grid(young, "young", geometric=True)
-    tol = validate.tolerance(tol)
+    tol = validate.tolerance(model.default_tol if tol is None else tol)
     eps_row = channel.eps(E, model.young_per_shear)
+    extra = {}
     if model.linear:
         # one solve per size; every modulus is the same displacement scaled by eps
         sol = [model.displacement(float(ai), tol, n) for ai in a]
@@ -177,20 +198,24 @@ def compute(model, channel: Channel, *, alpha=DEFAULT_ALPHAS, young=DEFAULT_YOUN
         est = np.array([s[2] for s in sol])
         flags = [f"alpha = {ai:.4g}: {f}" for ai, s in zip(a, sol) for f in s[3]]
         z, rho = surface_curves(a, *u, eps_row)
-    else:  # pragma: no cover - the finite model (fsi) is not on main yet
-        u, flags, zs, rs, est = None, [], [], [], []
+    else:
+        # finite deformation: one non-linear solve per point (rows continued in eps)
+        u, flags, zs, rs, est, pest, reached = None, [], [], [], [], [], []
         for ai in a:
             sh = model.shapes(float(ai), eps_row, tol=tol, n=n)
             zs.append(sh.z)
             rs.append(sh.rho)
             est.append(sh.error_estimate)
+            pest.append(sh.estimates)
+            reached.append(sh.eps_reached)
             flags += [f"alpha = {ai:.4g}: {f}" for f in sh.flags]
         z, rho, est = np.array(zs), np.array(rs), np.array(est)
+        extra = {"point_estimate": np.array(pest), "eps_reached": np.array(reached)}
     m = _measure(z, rho, channel.radius)
     ind = _indicator_table(model, a, eps_row)
     return Table(model=model, channel=channel, alpha=a, young=E, eps=np.tile(eps_row, (a.size, 1)),
                  indicators=ind, error_estimate=est, tol=tol, elapsed_s=time.perf_counter() - t0,
-                 flags=flags, displacement=u, **m)
+                 flags=flags, displacement=u, **m, **extra)
 
 
 def refine(table: Table, factor: int) -> Table:
@@ -205,13 +230,14 @@ def refine(table: Table, factor: int) -> Table:
     triangles local (the round trip through dclab is then within 0.1 %).  Only convex shapes
     are measured on the new rows (no hulls: that is where the lines crowd); the new rows' other
     points are NaN and marked not :attr:`Table.valid`, so this table is for writing, not for
-    :class:`cytometry.inverse.Inverse`.
+    :class:`cytometry.inverse.Inverse`.  A non-linear model's table (no displacements) is
+    refined by :func:`refine_features` instead, in both directions.
     """
     factor = validate.integer("factor", factor, 1, 64)
     if factor == 1:
         return table
     if table.displacement is None:
-        raise ParameterError("refine needs a model linear in eps (stored displacements)")
+        return refine_features(table, factor)
     a = table.alpha
     fine = np.concatenate([np.linspace(a[i], a[i + 1], factor + 1)[:-1] for i in range(a.size - 1)] + [a[-1:]])
     spline = CubicSpline(a, np.stack(table.displacement), axis=1)
@@ -240,8 +266,94 @@ def refine(table: Table, factor: int) -> Table:
                  displacement=(ur, ut), **m)
 
 
+def _between(x: np.ndarray, y: np.ndarray, ok: np.ndarray, xf: np.ndarray) -> np.ndarray:
+    """``y(x)`` at ``xf`` by a cubic spline through the nodes ``ok`` (linear through two), NaN
+    wherever ``xf`` is not between two neighbouring ``ok`` nodes: never extrapolated."""
+    out = np.full(xf.shape, np.nan)
+    if ok.sum() < 2:
+        return out
+    f = CubicSpline(x[ok], y[ok]) if ok.sum() >= 4 else (lambda t: np.interp(t, x[ok], y[ok]))
+    k = np.clip(np.searchsorted(x, xf, side="right") - 1, 0, x.size - 2)
+    inside = (ok[k] & ok[k + 1]) | np.isin(xf, x[ok])
+    out[inside] = f(xf[inside])
+    return out
+
+
+def _halves(x: np.ndarray, y: np.ndarray, ok: np.ndarray) -> float:
+    """Largest difference at the odd valid nodes between ``y`` and the spline through the even
+    ones: the interpolation error at twice the spacing, a bound for the spline on all nodes."""
+    idx = np.nonzero(ok)[0]
+    if idx.size < 5:
+        return 0.0 if idx.size < 3 else float(np.max(np.abs(np.diff(y[idx], 2))))
+    even, odd = idx[::2], idx[1:-1:2]
+    return float(np.max(np.abs(CubicSpline(x[even], y[even])(x[odd]) - y[odd])))
+
+
+SMOOTH = ("area", "volume", "area_raw", "reach")        # interpolated as they are
+LOGS = ("deform", "deform_raw")                          # interpolated in log
+
+
+def refine_features(table: Table, factor: int) -> Table:
+    """A non-linear model's table on a grid ``factor`` times denser in both ``alpha`` and ``ln E``,
+    without new solves: the imaged features are interpolated, first along each row (in ``ln E``,
+    ``ln deform``), then along each column (in ``alpha``), by cubic splines through the valid
+    nodes only -- a new point between two valid nodes or NaN (never extrapolated beyond the
+    solver's reach).  The spline through every other node, compared at the nodes it skips,
+    bounds the interpolation error of ``deform`` (relative); it is added to the estimates."""
+    factor = validate.integer("factor", factor, 1, 64)
+    if factor == 1:
+        return table
+
+    def dense(g):
+        return np.concatenate([np.linspace(g[i], g[i + 1], factor + 1)[:-1] for i in range(g.size - 1)] + [g[-1:]])
+
+    a, s = table.alpha, np.log(table.young)
+    af, sf = dense(a), dense(s)
+    ga, gaf = -np.log1p(-a), -np.log1p(-af)       # the gap's log: deform grows like a power of 1 - alpha
+    ok = table.valid
+    vals = {k: getattr(table, k) for k in SMOOTH} | {k: np.log(np.where(ok, getattr(table, k), 1.0)) for k in LOGS}
+    worst = 0.0
+    rows = {}
+    for k, v in vals.items():
+        rows[k] = np.array([_between(s, v[i], ok[i], sf) for i in range(a.size)])
+        if k == "deform":
+            worst = max([worst] + [_halves(s, v[i], ok[i]) for i in range(a.size)])
+    ok_rows = np.all([np.isfinite(r) for r in rows.values()], axis=0)
+    out = {}
+    for k, v in rows.items():
+        out[k] = np.array([_between(ga, v[:, j], ok_rows[:, j], gaf) for j in range(sf.size)]).T
+        if k == "deform":
+            worst = max([worst] + [_halves(ga, v[:, j], ok_rows[:, j]) for j in range(sf.size)])
+    good = np.all([np.isfinite(v) for v in out.values()], axis=0)
+    for k in LOGS:
+        out[k] = np.exp(out[k])
+    E = np.exp(sf)
+    eps_row = table.channel.eps(E, table.model.young_per_shear)
+    est_rows = np.interp(af, a, table.error_estimate) + worst
+    pe = None
+    if table.point_estimate is not None:
+        solved = np.isfinite(table.point_estimate)
+        pe = np.where(good, np.max(table.point_estimate[solved], initial=0.0) + worst, np.nan)
+    flags = list(table.flags) + [f"refined x{factor} in alpha and ln E by splines through the valid nodes; "
+                                 f"interpolation bound on deform {worst:.2g} (relative)"]
+    return Table(model=table.model, channel=table.channel, alpha=af, young=E, eps=np.tile(eps_row, (af.size, 1)),
+                 indicators=_indicator_table(table.model, af, eps_row), error_estimate=est_rows, tol=table.tol,
+                 elapsed_s=table.elapsed_s, flags=flags, displacement=None, simple=good, point_estimate=pe,
+                 eps_reached=table.eps_reached, **out)
+
+
 def _measure(z: np.ndarray, rho: np.ndarray, R: float, hull: bool = True) -> dict[str, np.ndarray]:
-    """The features of the imaged curves (tube units in, SI out)."""
+    """The features of the imaged curves (tube units in, SI out); a curve with NaN samples (a
+    point the model left out) gives NaN features and is not simple."""
+    ok = np.all(np.isfinite(z) & np.isfinite(rho), axis=-1)
+    if not ok.all():
+        out = {k: np.full(ok.shape, np.nan) for k in ("area", "deform", "volume", "area_raw", "deform_raw", "reach")}
+        out["simple"] = np.zeros(ok.shape, dtype=bool)
+        if ok.any():
+            part = _measure(z[ok], rho[ok], R, hull)
+            for k, v in part.items():
+                out[k][ok] = v
+        return out
     f = contour.features(z, rho, quadrature="spectral", check=False, hull=hull)
     return {"area": f.area_convex * R**2, "deform": f.deformation_convex, "volume": f.volume * R**3,
             "area_raw": f.area * R**2, "deform_raw": f.deformation, "reach": f.breadth / 2,

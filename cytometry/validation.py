@@ -120,3 +120,56 @@ def against_fem19(table: Table | None = None, stride: int = 1) -> dict:
                           "agrees_flagged": int((fem & ~big & flagged).sum()),
                           "agrees_not_flagged": int((fem & ~big & ~flagged).sum())},
             "bands": bands, "reference": meta.get("identifier", "LE-2D-FEM-19")}
+
+
+FINITE_POINTS = {"alpha": (0.4, 0.6, 0.7), "eps": (0.15, 0.3)}    # where route B converges (eps <= 0.4)
+
+
+def fem19_modulus(area_um: np.ndarray, deform: np.ndarray) -> np.ndarray:
+    """LE-2D-FEM-19's modulus (kPa) at measured ``(area um^2, deform)``, by dclab's own
+    interpolation of its table (:func:`dclab.features.emodulus.get_emodulus` in the table's
+    channel: 20 um, 0.04 uL/s, 15 mPa s, no pixelation correction); NaN outside its hull."""
+    _dclab()
+    from dclab.features.emodulus import get_emodulus
+
+    return np.asarray(get_emodulus(area_um=np.asarray(area_um, float), deform=np.asarray(deform, float),
+                                   medium=RTDC["viscosity_mpa_s"], channel_width=RTDC["width_um"],
+                                   flow_rate=RTDC["flow_rate_ul_s"], px_um=0, temperature=None,
+                                   visc_model=None, lut_data="LE-2D-FEM-19"), float)
+
+
+def finite_against_fem19(finite: Table | None = None, linear: Table | None = None) -> dict:
+    """The finite model beside the linear one against LE-2D-FEM-19, at the finite table's points.
+
+    Each converged point ``(alpha, E)`` of ``finite`` (default: :data:`FINITE_POINTS` in the
+    references' channel, ``cylinder-centreline`` as LE-2D-FEM-19's simulations) is imaged,
+    ``(area, deform)``, as a measured cell would be; LE-2D-FEM-19 gives its modulus there
+    (:func:`fem19_modulus`) and so does the linear theory (:class:`Inverse` on ``linear``, by
+    default the :func:`against_fem19` table).  Departures ``E_model / E_FEM - 1`` of both, at
+    the same measured cells; only points with ``deform >= 0.005`` (FEM-simulated, not
+    analytical) count.  LE-2D-FEM-19 is a 2D-axisymmetric simulation in the equivalent
+    cylinder (its header: the factor 1.094) with a linear elastic material at finite
+    deformation; the finite model is neo-Hookean, so the two agree to first order in the strain
+    beyond the linear theory's geometry, not exactly.
+    """
+    from .models import FiniteModel
+
+    ch = Channel.from_user_units(**RTDC, convention="cylinder-centreline")
+    if finite is None:
+        young = np.sort(ch.young(np.array(FINITE_POINTS["eps"]), 3.0))
+        finite = compute(FiniteModel(), ch, alpha=FINITE_POINTS["alpha"], young=young)
+    linear = linear or reference_table("cylinder-centreline", **FEM19_GRID)
+    ok = finite.valid & (finite.deform >= FEM_ANALYTIC_BELOW)
+    A, D = finite.area[ok], finite.deform[ok]
+    E = np.broadcast_to(finite.young[None, :], finite.area.shape)[ok]
+    fem = fem19_modulus(A * 1e12, D) * 1e3
+    lin = Inverse(linear).many(A, D)["young"]
+    d_fin, d_lin = E / fem - 1, lin / fem - 1
+    ia, ie = np.nonzero(ok)
+    return {"alpha": finite.alpha[ia], "emodulus_kPa": E / 1e3, "eps": finite.eps[ok], "area_um": A * 1e12,
+            "deform": D, "emodulus_fem_kPa": fem / 1e3, "emodulus_linear_kPa": lin / 1e3,
+            "departure_finite": d_fin, "departure_linear": d_lin,
+            "indicator": np.max([v[ok] for v in finite.indicators.values()], axis=0),
+            "estimate": finite.point_estimate[ok], "points": int(ok.sum()),
+            "left_out": int((~finite.valid).sum()), "flags": list(finite.flags),
+            "elapsed_s": finite.elapsed_s, "reference": "LE-2D-FEM-19"}

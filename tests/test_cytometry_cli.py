@@ -63,7 +63,7 @@ def test_emodulus_query_and_warning(capsys):
         (["--viscosity", "0.015"], "viscosity"),
         (["--area-um", "5000"], "outside the table"),
         (["--deform", "1.2"], "--deform"),
-        (["--model", "finite"], "fsi"),
+        (["--model", "finite", "--core-fraction", "0.5"], "--core-fraction applies to --model coated"),
         (["--darcy", "0.1"], "--darcy applies to --model coated"),
     ],
 )

@@ -135,8 +135,6 @@ def test_coated_tends_to_linear_as_darcy_vanishes():
 
 
 def test_models_bad_input():
-    with pytest.raises(ParameterError, match="fsi"):
-        get_model("finite")
     with pytest.raises(ParameterError, match="model must be"):
         get_model("neo-hookean")
     with pytest.raises(ParameterError, match="takes no parameters"):
