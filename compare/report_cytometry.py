@@ -58,7 +58,7 @@ def _round_trip(table, model, n: int, seed: int = 5) -> dict:
 def _dclab_part(table, pts) -> dict:
     from dclab.features.emodulus import get_emodulus
 
-    from cytometry import dclabfmt, validation
+    from cytometry import dclabfmt, models, validation
 
     with tempfile.TemporaryDirectory() as tmp:
         path = dclabfmt.write_lut(table, Path(tmp) / "lut.txt")
@@ -70,7 +70,8 @@ def _dclab_part(table, pts) -> dict:
             "ana": validation.against_ana18(validation.reference_table("square-peak")),
             "ana_cyl": validation.against_ana18(validation.reference_table("cylinder-centreline", **coarse)),
             "fem": validation.against_fem19(validation.reference_table("cylinder-centreline",
-                                                                       **validation.FEM19_GRID))}
+                                                                       **validation.FEM19_GRID)),
+            "finite": validation.finite_against_fem19(summary=True) if models.finite_solver() else None}
 
 
 def _figure(path: Path, table, extra: dict | None) -> None:
@@ -188,6 +189,10 @@ def section(folder: Path, quick: bool = False, progress: bool = True) -> tuple[l
         payload["ana18"] = {k: v for k, v in ana.items() if not isinstance(v, np.ndarray)}
         payload["ana18_cylinder"] = {k: v for k, v in cyl.items() if not isinstance(v, np.ndarray)}
         payload["fem19"] = {k: v for k, v in fem.items() if not isinstance(v, np.ndarray)}
+        if extra["finite"]:                     # the finite model (cytometry-finite's hook)
+            lines.insert(-(len(fem["bands"]) + 3), extra["finite"]["summary"])
+            payload["fem19_finite"] = {k: v.tolist() if isinstance(v, np.ndarray) else v
+                                       for k, v in extra["finite"].items()}
         payload["dclab_round_trip_max"] = extra["dclab_round_trip_max"]
     elif quick:
         lines.append("Quick run: the comparisons with dclab's LE-2D-ana-18 and LE-2D-FEM-19 run in the full job.")

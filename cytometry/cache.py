@@ -44,6 +44,8 @@ def cached_table(model, channel, *, alpha, young, tol: float | None = None, use_
                 fields.update({k: d[k] for k in OPTIONAL if k in d.files})
                 ind = {k[4:]: d[k] for k in d.files if k.startswith("ind_")}
                 flags = [str(f) for f in d["flags"]] if "flags" in d.files else []
+                if "finite" in d.files:
+                    fields["finite"] = json.loads(str(d["finite"]))
                 elapsed = float(d["elapsed_s"]) if "elapsed_s" in d.files else 0.0
             from .table import _indicator_table
 
@@ -59,6 +61,8 @@ def cached_table(model, channel, *, alpha, young, tol: float | None = None, use_
             u = t.displacement or (np.zeros(0), np.zeros(0))
             tmp = path.with_suffix(".tmp.npz")
             opt = {k: getattr(t, k) for k in OPTIONAL if getattr(t, k) is not None}
+            if t.finite is not None:
+                opt["finite"] = np.array(json.dumps(t.finite))
             np.savez(tmp, u_r=u[0], u_t=u[1], **{k: getattr(t, k) for k in FIELDS}, **opt,
                      flags=np.array(t.flags, dtype=str), elapsed_s=t.elapsed_s,
                      **{f"ind_{k}": v for k, v in t.indicators.items()})

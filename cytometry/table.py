@@ -70,6 +70,9 @@ class Table:
         Per-point estimates of a non-linear model (NaN where left out).
     eps_reached : ndarray (na,) or None
         The largest eps a non-linear model's solver reached per size (``inf``: the whole row).
+    finite : dict or None
+        A non-linear model's record of its solves (JSON-ready): how many, how many left out,
+        the reach per size, the estimates, the time (and an interpolation bound once refined).
     """
 
     model: object
@@ -92,6 +95,7 @@ class Table:
     displacement: tuple[np.ndarray, np.ndarray] | None = field(default=None, repr=False)
     point_estimate: np.ndarray | None = None
     eps_reached: np.ndarray | None = None
+    finite: dict | None = None
 
     @property
     def valid(self) -> np.ndarray:
@@ -134,17 +138,8 @@ class Table:
                                               for k, v in self.indicators.items()}},
                "error_estimate_max": float(np.max(self.error_estimate)),
                "flags": self.flags}
-        if self.point_estimate is not None:
-            pe = self.point_estimate
-            solved = np.isfinite(pe)
-            out["finite"] = {
-                "points_solved": int(solved.sum()), "points_left_out": int((~solved).sum()),
-                "left_out": "beyond the continuation's reach or unconverged: not in the table, never extrapolated",
-                "eps_reached": {f"{a:.6g}": (None if not np.isfinite(e) else float(e))
-                                for a, e in zip(self.alpha, self.eps_reached)},
-                "estimate_max": float(np.max(pe[solved])) if solved.any() else None,
-                "estimate_median": float(np.median(pe[solved])) if solved.any() else None,
-                "elapsed_s": float(self.elapsed_s)}
+        if self.finite is not None:
+            out["finite"] = self.finite
         return out
 
 
@@ -210,7 +205,16 @@ def compute(model, channel: Channel, *, alpha=DEFAULT_ALPHAS, young=DEFAULT_YOUN
             reached.append(sh.eps_reached)
             flags += [f"alpha = {ai:.4g}: {f}" for f in sh.flags]
         z, rho, est = np.array(zs), np.array(rs), np.array(est)
-        extra = {"point_estimate": np.array(pest), "eps_reached": np.array(reached)}
+        pest, reached = np.array(pest), np.array(reached)
+        solved = np.isfinite(pest)
+        record = {"solves": int(solved.sum()), "left_out": int((~solved).sum()),
+                  "left_out_means": "beyond the continuation's reach or unconverged: not in the table, "
+                                    "never extrapolated (the reasons are in flags)",
+                  "eps_reached": {f"{ai:.6g}": (None if not np.isfinite(e) else float(e)) for ai, e in zip(a, reached)},
+                  "solve_estimate_max": float(np.max(pest[solved])) if solved.any() else None,
+                  "solve_estimate_median": float(np.median(pest[solved])) if solved.any() else None,
+                  "elapsed_s": float(time.perf_counter() - t0)}
+        extra = {"point_estimate": pest, "eps_reached": reached, "finite": record}
     m = _measure(z, rho, channel.radius)
     ind = _indicator_table(model, a, eps_row)
     return Table(model=model, channel=channel, alpha=a, young=E, eps=np.tile(eps_row, (a.size, 1)),
@@ -339,7 +343,8 @@ def refine_features(table: Table, factor: int) -> Table:
     return Table(model=table.model, channel=table.channel, alpha=af, young=E, eps=np.tile(eps_row, (af.size, 1)),
                  indicators=_indicator_table(table.model, af, eps_row), error_estimate=est_rows, tol=table.tol,
                  elapsed_s=table.elapsed_s, flags=flags, displacement=None, simple=good, point_estimate=pe,
-                 eps_reached=table.eps_reached, **out)
+                 eps_reached=table.eps_reached, finite=dict(table.finite or {}, interpolation_bound=worst,
+                                                           refined=factor), **out)
 
 
 def _measure(z: np.ndarray, rho: np.ndarray, R: float, hull: bool = True) -> dict[str, np.ndarray]:

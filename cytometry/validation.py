@@ -122,7 +122,7 @@ def against_fem19(table: Table | None = None, stride: int = 1) -> dict:
             "bands": bands, "reference": meta.get("identifier", "LE-2D-FEM-19")}
 
 
-FINITE_POINTS = {"alpha": (0.4, 0.6, 0.7), "eps": (0.15, 0.3)}    # where route B converges (eps <= 0.4)
+FINITE_POINTS = {"alpha": (0.5, 0.7, 0.8), "eps": (0.12, 0.18)}    # route B converges there (reach >= 0.25)
 
 
 def fem19_modulus(area_um: np.ndarray, deform: np.ndarray) -> np.ndarray:
@@ -138,7 +138,7 @@ def fem19_modulus(area_um: np.ndarray, deform: np.ndarray) -> np.ndarray:
                                    visc_model=None, lut_data="LE-2D-FEM-19"), float)
 
 
-def finite_against_fem19(finite: Table | None = None, linear: Table | None = None) -> dict:
+def finite_against_fem19(finite: Table | None = None, linear: Table | None = None, summary: bool = False) -> dict:
     """The finite model beside the linear one against LE-2D-FEM-19, at the finite table's points.
 
     Each converged point ``(alpha, E)`` of ``finite`` (default: :data:`FINITE_POINTS` in the
@@ -150,7 +150,8 @@ def finite_against_fem19(finite: Table | None = None, linear: Table | None = Non
     analytical) count.  LE-2D-FEM-19 is a 2D-axisymmetric simulation in the equivalent
     cylinder (its header: the factor 1.094) with a linear elastic material at finite
     deformation; the finite model is neo-Hookean, so the two agree to first order in the strain
-    beyond the linear theory's geometry, not exactly.
+    beyond the linear theory's geometry, not exactly.  ``summary``: add the markdown line of
+    :func:`finite_summary` (key ``summary``).
     """
     from .models import FiniteModel
 
@@ -165,11 +166,27 @@ def finite_against_fem19(finite: Table | None = None, linear: Table | None = Non
     fem = fem19_modulus(A * 1e12, D) * 1e3
     lin = Inverse(linear).many(A, D)["young"]
     d_fin, d_lin = E / fem - 1, lin / fem - 1
-    ia, ie = np.nonzero(ok)
-    return {"alpha": finite.alpha[ia], "emodulus_kPa": E / 1e3, "eps": finite.eps[ok], "area_um": A * 1e12,
+    ia, _ = np.nonzero(ok)
+    out = {"alpha": finite.alpha[ia], "emodulus_kPa": E / 1e3, "eps": finite.eps[ok], "area_um": A * 1e12,
             "deform": D, "emodulus_fem_kPa": fem / 1e3, "emodulus_linear_kPa": lin / 1e3,
             "departure_finite": d_fin, "departure_linear": d_lin,
             "indicator": np.max([v[ok] for v in finite.indicators.values()], axis=0),
             "estimate": finite.point_estimate[ok], "points": int(ok.sum()),
             "left_out": int((~finite.valid).sum()), "flags": list(finite.flags),
             "elapsed_s": finite.elapsed_s, "reference": "LE-2D-FEM-19"}
+    if summary:
+        out["summary"] = finite_summary(out)
+    return out
+
+
+def finite_summary(r: dict) -> str:
+    """One markdown line of :func:`finite_against_fem19` for the main job's report."""
+    fin, lin = np.abs(r["departure_finite"]), np.abs(r["departure_linear"])
+    pts = "; ".join(f"alpha {a:.2f}, eps {e:.2f}: {100 * f:+.1f} % vs {100 * g:+.1f} %" for a, e, f, g in
+                    zip(r["alpha"], r["eps"], r["departure_finite"], r["departure_linear"]))
+    return (f"Finite model (fsi route B, neo-Hookean; {r['points']} points, {r['left_out']} left out, "
+            f"{r['elapsed_s']:.0f} s) against LE-2D-FEM-19 at the same measured cells, E_model / E_FEM - 1, "
+            f"finite vs linear: {pts}. Closer at {int((fin < lin).sum())} of {r['points']}; where the "
+            f"indicator exceeds 1 the median |departure| falls from {100 * np.median(lin[r['indicator'] > 1]):.1f} % "
+            f"to {100 * np.median(fin[r['indicator'] > 1]):.1f} %; the rest (opposite sign, ~ eps) is the "
+            f"material law (neo-Hookean vs FEM-19's linear elastic).") if (r["indicator"] > 1).any() else ""

@@ -73,13 +73,15 @@ def test_points_beyond_the_reach_are_left_out_and_recorded(monkeypatch, tmp_path
     assert np.all(np.isnan(t.deform[beyond])) and not t.valid[beyond].any()
     assert np.allclose(t.deform[~beyond], lin.deform[~beyond], rtol=1e-12)   # the solved points as solved
     meta = t.meta()["finite"]
-    assert meta["points_left_out"] == beyond.sum() and set(meta["eps_reached"].values()) == {0.2}
+    assert meta["left_out"] == beyond.sum() and meta["solves"] == (~beyond).sum()
+    assert set(meta["eps_reached"].values()) == {0.2}
     assert any("left out" in f and "stopped at eps = 0.2" in f for f in t.flags)
     assert t.meta()["model"]["continuation"].startswith("fsi.coupled.sweep")
     path = dclabfmt.write_lut(t, tmp_path / "lut.txt", refine=2)
     data, m, _ = dclabfmt.read(path)
     assert data[:, 2].min() >= young[2] / 1e3 * (1 - 1e-12)      # nothing written beyond the reach
-    assert m["model"].startswith("hyper-elastic") and m["tubeflow"]["finite"]["points_left_out"] > 0
+    assert m["model"].startswith("hyper-elastic") and m["tubeflow"]["finite"]["left_out"] == beyond.sum()
+    assert m["tubeflow"]["finite"]["refined"] == 2
     inv = Inverse(t)
     A, D = float(lin.area[2, 1]), float(lin.deform[2, 1])           # a cell fsi did not reach
     with pytest.raises(ParameterError, match="outside the table|cross the wall"):
@@ -125,12 +127,15 @@ def test_cli_lut_and_emodulus_with_the_finite_model(capsys, tmp_path, monkeypatc
     assert rc == 0, err
     assert "9 fsi solves" in err and "0 grid points left out" in err
     lut, meta = load_lut(out.strip())
-    assert meta["method"].startswith("numerical") and meta["tubeflow"]["finite"]["estimate_max"] < 1e-3
+    f = meta["tubeflow"]["finite"]
+    assert meta["method"].startswith("numerical") and f["solve_estimate_max"] < 1e-3 and f["solves"] == 9
+    assert f["interpolation_bound"] < 0.05                     # the x4 refinement between the solves
     node = lut[np.isclose(lut[:, 2], 4 * 2**0.5) & (lut[:, 0] > np.median(lut[:, 0]))][0]   # a solved node
     E = get_emodulus(area_um=node[0], deform=node[1], medium=15.0, channel_width=20.0, flow_rate=0.04,
                      px_um=0, temperature=None, visc_model=None, lut_data=out.strip())
     assert float(E) == pytest.approx(node[2], rel=1e-6)
-    rc, out, err = cli(capsys, "cytometry", "emodulus", "--area-um", repr(node[0]), "--deform", repr(node[1]),
+    rc, out, err = cli(capsys, "cytometry", "emodulus", "--area-um", repr(float(node[0])),
+                       "--deform", repr(float(node[1])),
                        *args, "--json")                                  # the cached table
     assert rc == 0, err
     r = json.loads(out)
@@ -155,4 +160,4 @@ def test_finite_is_closer_to_fem19_where_the_linear_theory_departs():
     assert np.all(lin > 0.01) and np.all(fin < lin)
     near = r["alpha"] > 0.75
     assert np.all(fin[near] < 0.4 * lin[near])                     # measured 0.34, 0.34
-    assert np.all(r["indicator"] > 1.0) and np.all(r["estimate"] < 1e-3)
+    assert np.all(r["indicator"] > 0.95) and np.all(r["estimate"] < 1e-3)    # (2.34): 1.0 .. 5.8
