@@ -6,6 +6,9 @@
   against its own 100 solves (one per alpha) -- the rest is measuring 10^4 imaged curves;
 * the warm inverse query (area, deform) -> E, against one evaluation of the bicubic spline it
   inverts (scipy) and against dclab's get_emodulus on the same table (one point per call).
+* with ``--finite``: the ``finite`` model's default command-line table (alpha 0.3-0.8 x E
+  1.5-15 kPa, 6 x 6, one fsi route-B solve per point), its time per solve against one linear
+  solve per alpha, the points left out beyond fsi's reach.
 Targets (issue 13): table <= 5 s on 2 cores, query <= 10 ms warm.
 """
 
@@ -26,6 +29,7 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--finite", action="store_true", help="also time the finite model's default table (minutes)")
     a = ap.parse_args()
     repeat = 2 if a.quick else 4
     warnings.simplefilter("ignore")
@@ -68,6 +72,16 @@ def main() -> None:
     print(f"  inverse query: {t_query * 1e3:.2f} ms warm (target <= 10 ms) = {t_query / t_ev:.0f} x one "
           f"spline evaluation ({t_ev * 1e6:.0f} us), {t_dclab / t_query:.0f} x faster than dclab's "
           f"get_emodulus on the same table ({t_dclab * 1e3:.0f} ms); batched {t_many * 1e3:.3f} ms per cell")
+    if a.finite:
+        from cytometry.models import FiniteModel
+
+        ft = compute(FiniteModel(), ch, alpha=(0.3, 0.8, 6), young=(1.5e3, 15e3, 6))
+        f = ft.meta()["finite"]
+        per = ft.elapsed_s / max(f["solves"], 1)
+        print(f"  finite table 6 x 6 (alpha 0.3-0.8, E 1.5-15 kPa): {ft.elapsed_s:.0f} s, {f['solves']} fsi solves "
+              f"({per:.1f} s per point = {per / (t_solves / 100):.0f} x one linear solve), "
+              f"{f['left_out']} left out beyond the reach; estimates <= "
+              f"{f['solve_estimate_max']:.1e}; {machine()}")
 
 
 if __name__ == "__main__":

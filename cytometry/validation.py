@@ -188,5 +188,6 @@ def finite_summary(r: dict) -> str:
             f"{r['elapsed_s']:.0f} s) against LE-2D-FEM-19 at the same measured cells, E_model / E_FEM - 1, "
             f"finite vs linear: {pts}. Closer at {int((fin < lin).sum())} of {r['points']}; where the "
             f"indicator exceeds 1 the median |departure| falls from {100 * np.median(lin[r['indicator'] > 1]):.1f} % "
-            f"to {100 * np.median(fin[r['indicator'] > 1]):.1f} %; the rest (opposite sign, ~ eps) is the "
-            f"material law (neo-Hookean vs FEM-19's linear elastic).") if (r["indicator"] > 1).any() else ""
+            f"to {100 * np.median(fin[r['indicator'] > 1]):.1f} %; the rest (opposite sign, growing like eps) "
+            f"is consistent with the material laws differing (neo-Hookean here, linear elastic in FEM-19; "
+            f"not isolated).") if (r["indicator"] > 1).any() else ""

@@ -148,7 +148,8 @@ def test_finite_is_closer_to_fem19_where_the_linear_theory_departs():
     """LE-2D-FEM-19 (finite deformation, linear elastic material, the equivalent cylinder):
     where the indicator (2.34) is large the linear E departs by 1.4-27 %; the finite model, at
     the same measured cells (area, deform), departs less at every point, by 2-3x near the wall.
-    (Its residual, of the opposite sign and ~ eps, is the material law: neo-Hookean here.)"""
+    (Its residual, of the opposite sign and growing like eps, is consistent with the material
+    laws differing -- neo-Hookean here -- which this comparison cannot isolate.)"""
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         ch = Channel.from_user_units(**validation.RTDC, convention="cylinder-centreline")
