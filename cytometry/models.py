@@ -221,19 +221,26 @@ class FiniteSweep:
 
 def _per_point_sweep(alpha: float, eps_values, force: float = 0.0, *, tol: float, surface_tol: float,
                      samples: int, allow_unconverged: bool = True):
-    """The contract of ``fsi.coupled.sweep`` by public calls: one :func:`fsi.solve` (route B,
-    each continued from eps = 0) per strain in increasing order, stopping at the first strain
+    """The contract of ``fsi.coupled.sweep`` by public calls: one :func:`fsi.solve` (route B)
+    per strain in increasing order -- continued from the previous point where ``fsi.coupled.solve``
+    takes ``start=`` (a previous FsiSolution), else from eps = 0 -- stopping at the first strain
     the continuation cannot reach.  Returns ``(solutions, ContinuationError or None)``; a point
     whose refined solve fails after the ramp reached it (fsi.continuation.StepFailure, which
     fsi.solve lets through there) is that exception in the list."""
+    import inspect
+
     import fsi
+    from fsi import coupled
     from fsi.continuation import StepFailure
 
-    out = []
+    warm = "start" in inspect.signature(coupled.solve).parameters    # fsi.solve(..., start=previous)
+    out, prev = [], None
     for e in eps_values:
+        kw = {"start": prev} if warm and prev is not None else {}
         try:
-            out.append(fsi.solve(alpha, float(e), force, route="coupled", tol=tol, surface_tol=surface_tol,
-                                 samples=samples, allow_unconverged=allow_unconverged))
+            prev = fsi.solve(alpha, float(e), force, route="coupled", tol=tol, surface_tol=surface_tol,
+                             samples=samples, allow_unconverged=allow_unconverged, **kw)
+            out.append(prev)
         except fsi.ContinuationError as err:
             return out, err
         except StepFailure as fail:      # the refined solve's iteration failed after the ramp reached e
@@ -284,6 +291,16 @@ def _fsi_sweep(alpha: float, eps: np.ndarray, tol: float, n: int = N_THETA) -> F
     return FiniteSweep(z, rho, est, vest, reached, None if err is None else err.cause, tuple(flags))
 
 
+def _continuation(coupled) -> str:
+    import inspect
+
+    if hasattr(coupled, "sweep"):
+        return "fsi.coupled.sweep (warm-started in eps)"
+    if "start" in inspect.signature(coupled.solve).parameters:
+        return "fsi.solve per point, each started from the previous eps of its size (start=)"
+    return "fsi.solve per point, each continued from eps = 0"
+
+
 def finite_solver():
     """The switch for ``finite``: the fsi entry point, ``None`` where fsi cannot run (no NGSolve).
 
@@ -330,8 +347,7 @@ class FiniteModel:
                 "fluid": "fsi route B: boundary integrals on the deformed shape + finite-element solid "
                          "(NGSolve), force free in the Poiseuille flow",
                 "surface": "deformed interface at equispaced reference polar angles (both components)",
-                "continuation": "fsi.coupled.sweep (warm-started in eps)" if hasattr(coupled, "sweep")
-                else "fsi.solve per point (each continued from eps = 0)",
+                "continuation": _continuation(coupled),
                 "tolerance": "relative on V; times alpha on the surface (tube radii)",
                 "estimate": "surface_error / max |displacement| per point (one refinement of every "
                             "resolution of route B)"}

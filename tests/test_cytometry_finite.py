@@ -91,6 +91,26 @@ def test_points_beyond_the_reach_are_left_out_and_recorded(monkeypatch, tmp_path
     assert r.young == pytest.approx(young[3], rel=max(r.interpolation_error, 1e-3))
 
 
+def test_each_point_starts_from_the_previous_one_where_fsi_allows(monkeypatch):
+    """Without fsi.coupled.sweep, fsi.solve per point: with ``start=`` (a previous FsiSolution)
+    when fsi.coupled.solve takes it, in increasing eps; a ContinuationError stops the row."""
+    from fsi import coupled
+
+    calls = []
+
+    def solve(alpha, eps, force=0.0, *, start=None, **kw):
+        calls.append((eps, start))
+        if eps > 0.25:
+            raise ContinuationError("stopped", "newton", 0.25)
+        return types.SimpleNamespace(eps=eps)
+
+    monkeypatch.setattr(coupled, "solve", solve)
+    sols, err = models._per_point_sweep(0.5, [0.1, 0.2, 0.3, 0.4], tol=1e-4, surface_tol=5e-5, samples=9)
+    assert [c[0] for c in calls] == [0.1, 0.2, 0.3] and calls[0][1] is None
+    assert calls[1][1] is sols[0] and calls[2][1] is sols[1] and err.eps_reached == 0.25
+    assert "start=" in models._continuation(coupled)
+
+
 def test_refined_features_match_the_model_between_the_nodes():
     """refine_features on a linear table (its displacements dropped, as a non-linear model's)
     against the linear model's exact values at the new points: within the bound it reports."""
