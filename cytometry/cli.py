@@ -161,7 +161,8 @@ def run(a: argparse.Namespace) -> int:
             print(f"emodulus   {r.young / 1e3:.6g} kPa   (interpolation error <= {r.interpolation_error:.1e})")
             print(f"cell       radius {r.cell_radius * 1e6:.4g} um, alpha = {r.alpha:.5g}, eps = {r.eps:.4g}")
             for k, v in r.indicators.items():
-                print(f"indicator  {k} = {v:.3g}{'  (beyond 0.3)' if v > 0.3 else ''}")
+                beyond = "  (beyond 0.3)" if v > 0.3 and t.model.linear else ""
+                print(f"indicator  {k} = {v:.3g}{beyond}")
         return 0
     t = _table(a)
     if a.cytometry_command == "lut":

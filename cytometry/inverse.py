@@ -233,7 +233,7 @@ class Inverse:
         E, a = float(r["young"][0]), float(r["alpha"][0])
         ind = {k: float(r[k][0]) for k in r["indicator_names"]}
         small = bool(r["small_strain"][0])
-        if warn and not small:
+        if warn and not small and t.model.linear:      # the finite model has no small-strain limit
             bad = ", ".join(f"{k} = {v:.3g}" for k, v in ind.items() if v > THRESHOLD)
             warnings.warn(f"{where}: E = {E / 1e3:.4g} kPa from the {t.model.name} theory outside its "
                           f"range: {bad} (should be << 1; (2.34), (2.37))", ValidityWarning, stacklevel=2)
