@@ -21,7 +21,7 @@ import time
 import warnings
 
 import numpy as np
-from timing import machine, timeit  # benchmarks/timing.py
+from timing import MINIMA, machine, timeit  # benchmarks/timing.py
 
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 
@@ -44,11 +44,14 @@ def main() -> None:
     model = LinearModel()
     alphas = np.linspace(0.1, 0.9, 100)
     table = compute(model, ch)                                          # warm-up (numba, moment table)
-    t_table = timeit(lambda: compute(model, ch), repeat)
+    c0 = time.process_time()
+    t_table = timeit(lambda: compute(model, ch), repeat, key="table")
+    cpu = (time.process_time() - c0) / (repeat + 1)               # + the warm-up call
     t_solves = timeit(lambda: [model.displacement(float(x), 1e-8) for x in alphas], repeat)
-    print(f"  table 100 x 100 (alpha 0.1-0.9, E 0.3-30 kPa): {t_table:.2f} s warm (target <= 5 s); "
+    print(f"  table 100 x 100 (alpha 0.1-0.9, E 0.3-30 kPa): {t_table:.2f} s warm, median of {repeat} (fastest "
+          f"{MINIMA['table']:.2f} s; {cpu:.2f} s of CPU per table, what a quiet core would take) (target <= 5 s); "
           f"{t_table / t_solves:.2f} x its own 100 solves ({t_solves:.2f} s), "
-          f"{(t_table - t_solves) / 1e4 * 1e6:.0f} us per imaged curve")
+          f"{(t_table - t_solves) / 1e4 * 1e6:.0f} us per imaged curve; load now {os.getloadavg()[0]:.2f}")
 
     inv = Inverse(table)
     A, D = float(table.area[50, 40]) * 1.001, float(table.deform[50, 40]) * 0.999
