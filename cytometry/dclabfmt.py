@@ -23,7 +23,7 @@ import numpy as np
 
 from harmonic.exceptions import ParameterError
 
-from .table import Table, isoelastics
+from .table import Table, _nanmax, isoelastics
 from .table import refine as refine_table
 
 COLUMNS = {"area_um": "area_um [um^2]", "volume": "volume [um^3]", "deform": "deform",
@@ -104,7 +104,7 @@ def write_lut(table: Table, path: str | Path, feature: str = "area_um",
     meta = metadata(table, "lookup table", feature)
     meta["tubeflow"]["lut_points"] = {"written": int(data.shape[0]), "small_strain_only": small_strain_only,
                                       "alpha_refinement": refine,
-                                      "error_estimate_with_refinement": float(np.max(table.error_estimate))}
+                                      "error_estimate_with_refinement": _nanmax(table.error_estimate)}
     notes = [f"Lookup table written by tubeflow {meta['tubeflow']['tubeflow_version']} (model "
              f"'{table.model.name}').",
              "Points: the (alpha, E) grid; a curve crossing the wall or itself is left out."]

@@ -365,8 +365,8 @@ class FiniteModel:
             raise ParameterError("eps must be > 0 for the finite model")
         sw = finite_solver()(alpha, eps, validate.tolerance(tol), n)
         ok = np.isfinite(sw.estimate)
-        return Shapes(sw.z, sw.rho, eps, strain_indicators(alpha, eps), float(np.max(sw.estimate[ok], initial=0.0)),
-                      sw.flags, sw.estimate, sw.eps_reached)
+        worst = float(np.max(sw.estimate[ok])) if ok.any() else math.nan     # nan: nothing solved
+        return Shapes(sw.z, sw.rho, eps, strain_indicators(alpha, eps), worst, sw.flags, sw.estimate, sw.eps_reached)
 
 
 MODELS = {"linear": LinearModel, "coated": CoatedModel, "finite": FiniteModel}

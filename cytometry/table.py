@@ -136,11 +136,17 @@ class Table:
                             "beyond_threshold": int((valid & ~small).sum()),
                             "max_indicator": {k: float(np.max(v[valid])) if valid.any() else None
                                               for k, v in self.indicators.items()}},
-               "error_estimate_max": float(np.max(self.error_estimate)),
+               "error_estimate_max": _nanmax(self.error_estimate),
                "flags": self.flags}
         if self.finite is not None:
             out["finite"] = self.finite
         return out
+
+
+def _nanmax(x: np.ndarray) -> float | None:
+    """The largest finite entry (None if none: a non-linear model that solved nothing)."""
+    x = np.asarray(x, dtype=float)
+    return float(np.max(x[np.isfinite(x)])) if np.isfinite(x).any() else None
 
 
 def grid(spec, name: str, geometric: bool) -> np.ndarray:
