@@ -219,7 +219,9 @@ def compute(model, channel: Channel, *, alpha=DEFAULT_ALPHAS, young=DEFAULT_YOUN
                   "eps_reached": {f"{ai:.6g}": (None if not np.isfinite(e) else float(e)) for ai, e in zip(a, reached)},
                   "solve_estimate_max": float(np.max(pest[solved])) if solved.any() else None,
                   "solve_estimate_median": float(np.median(pest[solved])) if solved.any() else None,
-                  "elapsed_s": float(time.perf_counter() - t0)}
+                  "elapsed_s": float(time.perf_counter() - t0),
+                  "indicators": "validity.* are the linear theory's small-strain indicators, for reference: "
+                                "not a limit of the finite model (its limit is the reach)"}
         extra = {"point_estimate": pest, "eps_reached": reached, "finite": record}
     m = _measure(z, rho, channel.radius)
     ind = _indicator_table(model, a, eps_row)
