@@ -251,7 +251,8 @@ def _per_point_sweep(alpha: float, eps_values, force: float = 0.0, *, tol: float
 def _fsi_sweep(alpha: float, eps: np.ndarray, tol: float, n: int = N_THETA) -> FiniteSweep:
     """Route B of :mod:`fsi` (bie on the deformed shape + a neo-Hookean finite-element sphere)
     at the strains ``eps`` (any order; solved in increasing order, each point continued from
-    the previous one where fsi offers it -- ``fsi.coupled.sweep`` -- else from eps = 0).
+    the previous one where fsi offers it -- ``fsi.coupled.sweep``, or ``start=`` on
+    ``fsi.coupled.solve`` -- else from eps = 0).
 
     ``tol`` is the relative tolerance of V and, times ``alpha``, of the surface (tube radii).
     A point fsi does not reach or does not converge is NaN and named in ``flags``: nothing is
