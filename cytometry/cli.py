@@ -173,7 +173,7 @@ def run(a: argparse.Namespace) -> int:
     v = meta["validity"]
     if "finite" in meta:
         f = meta["finite"]
-        print(f"tubeflow: {f['solves']} fsi solves in {f['elapsed_s']:.0f} s; {f['left_out']} grid "
+        print(f"tubeflow: {f['solves']} fsi solves (computed in {f['elapsed_s']:.0f} s); {f['left_out']} grid "
               f"points left out (beyond fsi's reach or unconverged: listed in the metadata's flags)", file=sys.stderr)
     elif v["beyond_threshold"]:
         print(f"tubeflow: warning: {v['beyond_threshold']} of {v['physical_points']} points beyond the "

@@ -383,7 +383,8 @@ def isoelastics(table: Table, young) -> list[np.ndarray]:
     ``young`` (Pa) an array of rows ``(area m^2, deform, volume m^3, alpha)``.
 
     For a model linear in ``eps`` any modulus in the table's range is measured exactly from the
-    stored displacements (no new solve); otherwise ``young`` must be columns of the table."""
+    stored displacements (no new solve); otherwise the features are interpolated along each row
+    in ``ln E`` through its valid points (as :func:`refine_features`), none beyond them."""
     E = validate.reals("young", young)
     lo, hi = table.young[0], table.young[-1]
     if np.any(E < lo * (1 - 1e-12)) or np.any(E > hi * (1 + 1e-12)):
@@ -391,11 +392,13 @@ def isoelastics(table: Table, young) -> list[np.ndarray]:
     if table.displacement is not None:
         eps = table.channel.eps(E, table.model.young_per_shear)
         m = _measure(*surface_curves(table.alpha, *table.displacement, eps), table.channel.radius)
-    else:  # pragma: no cover - non-linear models
-        cols = [int(np.argmin(np.abs(table.young - e))) for e in E]
-        if not np.allclose(table.young[cols], E, rtol=1e-12):
-            raise ParameterError("a non-linear model's isoelastics must use moduli of the table's grid")
-        m = {k: getattr(table, k)[:, cols] for k in ("area", "deform", "volume", "reach", "simple")}
+    else:   # a non-linear model: the features along each row in ln E, through its valid nodes
+        s, ok = np.log(table.young), table.valid
+        m = {k: np.array([_between(s, getattr(table, k)[i], ok[i], np.log(E)) for i in range(table.alpha.size)])
+             for k in ("area", "volume", "reach")}
+        m["deform"] = np.exp([_between(s, np.log(np.where(ok[i], table.deform[i], 1.0)), ok[i], np.log(E))
+                              for i in range(table.alpha.size)])
+        m["simple"] = np.isfinite(m["area"]) & np.isfinite(m["deform"])
     ok = m["simple"] & (m["reach"] < 1.0)
     return [np.column_stack([m["area"][ok[:, j], j], m["deform"][ok[:, j], j], m["volume"][ok[:, j], j],
                              table.alpha[ok[:, j]]]) for j in range(E.size)]

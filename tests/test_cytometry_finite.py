@@ -18,7 +18,7 @@ from cytometry import dclabfmt, models, validation
 from cytometry.channel import Channel
 from cytometry.inverse import Inverse
 from cytometry.models import FiniteModel, LinearModel, get_model
-from cytometry.table import compute, refine_features
+from cytometry.table import compute, isoelastics, refine_features
 from harmonic import contour
 from harmonic.exceptions import ContinuationError, ParameterError
 
@@ -82,6 +82,10 @@ def test_points_beyond_the_reach_are_left_out_and_recorded(monkeypatch, tmp_path
     assert data[:, 2].min() >= young[2] / 1e3 * (1 - 1e-12)      # nothing written beyond the reach
     assert m["model"].startswith("hyper-elastic") and m["tubeflow"]["finite"]["left_out"] == beyond.sum()
     assert m["tubeflow"]["finite"]["refined"] == 2
+    E = [float(np.sqrt(young[2] * young[3])), float(young[1])]     # between solved nodes; beyond the reach
+    iso, exact = isoelastics(t, E), isoelastics(lin, E)
+    assert len(iso[1]) == 0 and len(iso[0]) == len(exact[0]) == 5
+    assert np.allclose(iso[0][:, :2], exact[0][:, :2], rtol=1e-3)   # area, deform in ln E: 4e-4, 1.5e-4
     inv = Inverse(t)
     A, D = float(lin.area[2, 1]), float(lin.deform[2, 1])           # a cell fsi did not reach
     with pytest.raises(ParameterError, match="outside the table|cross the wall"):
