@@ -186,7 +186,9 @@ class NewtonModel:
         pts = self.history[-3:]
         e0, x0 = pts[-1]
         if len(self.history) == 1:
-            vec.data = x0 + (eps - e0) * self.tangent
+            vec.data = x0
+            if getattr(self, "tangent", None) is not None:
+                vec.data += (eps - e0) * self.tangent
             return
         # Lagrange extrapolation through the last two or three converged points
         es = [e for e, _ in pts]
@@ -253,6 +255,23 @@ class NewtonModel:
         first = Step(0.0, True, 1, [], time.perf_counter() - t)
         _, steps = ramp(self.attempt, eps, start=0.0, start_state=self, control=control or Ramp(), finish=finish)
         return [first, *steps]
+
+    def continue_from(self, other: NewtonModel, eps: float, control: Ramp | None = None,
+                      finish=None) -> list[Step]:
+        """Warm start: ``other``'s converged state and its last continuation points (same mesh
+        and order; ``other`` is left untouched), then ramp-and-retry from its eps to ``eps`` --
+        a sweep in eps continues its previous point instead of starting again from eps = 0."""
+        self.gfu.vec.data = other.gfu.vec
+        self.history = []
+        for e, v in other.history[-3:] or [(other.eps.Get(), other.gfu.vec)]:   # (a model started by Newton)
+            keep = v.CreateVector()
+            keep.data = v
+            self.history.append((e, keep))
+        self.tangent = getattr(other, "tangent", None)
+        start = self.history[-1][0]
+        self.eps.Set(start)
+        _, steps = ramp(self.attempt, eps, start=start, start_state=self, control=control or Ramp(), finish=finish)
+        return steps
 
     def start_from(self, lower: NewtonModel, eps: float, restart) -> list[Step]:
         """Solve at ``eps`` from a lower-order model on the same mesh: its state interpolated
