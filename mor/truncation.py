@@ -12,14 +12,21 @@ from harmonic.refine import Refinement, changes, modes_for_tol, refine
 from harmonic.response import RigidSphere
 
 from . import rigid
-from .modal import ModalSolution, fine_level, solve_modes
+from .modal import ModalSolution, solve_modes
 
 EPS = np.finfo(float).eps
 
 
 def predicted_modes(alpha: float, tol: float) -> int:
-    """Even modes for K, D to ``tol`` (:func:`harmonic.refine.modes_for_tol`)."""
-    return modes_for_tol(alpha, tol)
+    """Even modes for K, D to ``tol`` (:func:`harmonic.refine.modes_for_tol`), for the
+    tolerance over the truncation error's prefactor ``C = max(1, 0.3 (1 - alpha)**-1.5)``.
+
+    The error of K at ``N`` modes is about ``C exp(-5.3 N sqrt(1 - alpha))`` with a
+    prefactor that grows as the gap closes (measured: at most 0.3 for alpha <= 0.6, 3-5 at
+    0.8, 8 at 0.85, 15 at 0.9, 40 at 0.95); the plain rate left the first pair short of
+    ``tol`` for alpha >= 0.9, and a third truncation was solved.  With ``C`` none is needed
+    for alpha <= 0.98 at tol 1e-2 .. 1e-12, and ``N`` is unchanged for alpha <= 0.6."""
+    return modes_for_tol(alpha, tol / max(1.0, 0.3 * (1.0 - alpha) ** -1.5))
 
 
 def difference(force: float, velocity: float | None):
@@ -70,9 +77,9 @@ def converge(alpha: float, n: int, tol: float, cap: int, difference, fixed: bool
         if m in known:
             return known[m]
         if rigid_sphere and m >= 2:  # the fast single truncation, when its rounding bound allows tol
-            p = rigid.pair_one(alpha, None, m)
-            if p.rounding[0] <= tol / 8:
-                return fine_level(p, 0)
+            fine = rigid.levels(alpha, None, m)[m]
+            if fine.rounding <= tol / 8:
+                return fine
         return solve_modes(alpha, m, response, need=tol)
 
     return refine(solve, n, step, difference, tol,
