@@ -1,7 +1,7 @@
 """Compile the boundary-integral kernels once, visibly, outside any timed result.
 
 The kernels are numba functions cached on disk (``cache=True``).  The first process after
-installation compiles them -- about 10-15 s on a 2-core machine -- and every later process
+installation compiles them -- about 25-35 s on a 2-core machine -- and every later process
 loads them from the cache.  numba checks a cached kernel against its own source file only,
 while kernels inline kernels of other modules: after an update the cache is purged when the
 digest of all kernel sources differs from the one recorded beside it.
@@ -120,7 +120,7 @@ def ensure_compiled(progress: bool = True) -> float:
         pass
     cold = cache_is_cold()
     if cold and progress:
-        print("tubeflow: compiling the boundary-integral kernels (once, about 10-15 s; cached for later runs) ...",
+        print("tubeflow: compiling the boundary-integral kernels (once, about 25-35 s; cached for later runs) ...",
               file=sys.stderr, flush=True)
     from harmonic.particle import Sphere
 

@@ -340,12 +340,15 @@ def _processes_with(marker: str) -> list[int]:
 
 # points with force > -80 (grid index >= 12) wait in the workers until the sweep is stopped, so
 # the sweep cannot finish before the signal however loaded the machine is: exactly the first 12
-# points are in the journal when it arrives (after a Ctrl-C a worker holds nothing more: its
-# queued points then run as usual, and the pool can shut down)
-_HOLD = ("import sys, time; import compare.sweep.worker as w; real = w.run_point; released = []\n"
+# points are in the journal when it arrives, and it is sent only once every worker sleeps inside
+# its hold (a file per worker in HOLD_DIR): after a Ctrl-C a worker holds nothing more, its queued
+# points then run as usual and the pool can shut down (a signal caught between two points would
+# leave that worker holding its next one: the test's artefact, which made it time out under load)
+_HOLD = ("import os, sys, time; import compare.sweep.worker as w; real = w.run_point; released = []\n"
          "def held(scene):\n"
          "    try:\n"
          "        while scene['force'] > -80.0 and not released:\n"
+         "            open(os.path.join(os.environ['HOLD_DIR'], str(os.getpid())), 'w').close()\n"
          "            time.sleep(3600)\n"
          "    except KeyboardInterrupt:\n"
          "        released.append(1)\n"
@@ -368,14 +371,19 @@ def test_interrupted_sweep_resumes_without_loss_or_duplicates(tmp_path, how):
             "-o", str(out), "--workers", "2", "--batch", "1", "--no-progress"]
     cmd = [tubeflow(), *args]
     jp = sw.journal_path(out)
+    holding = tmp_path / "holding"      # one file per worker that sleeps inside its held point
+    holding.mkdir()
     proc = subprocess.Popen([sys.executable, "-c", _HOLD, *args], start_new_session=True,
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            env={**os.environ, "HOLD_DIR": str(holding)})
     try:
         deadline = time.monotonic() + 120
-        while time.monotonic() < deadline and proc.poll() is None:
-            if jp.exists() and jp.read_bytes().count(b"\n") >= 12:
+        while time.monotonic() < deadline and proc.poll() is None:   # both workers held: a signal
+            # between two points (outside the hold) would leave a worker holding its next point
+            if jp.exists() and jp.read_bytes().count(b"\n") >= 12 and len(list(holding.iterdir())) >= 2:
                 break
             time.sleep(0.02)
+        time.sleep(0.1)                  # the worker that wrote its file is now in time.sleep
         assert proc.poll() is None, "the held sweep stopped by itself"
         if how == "kill-all":
             os.killpg(proc.pid, signal.SIGKILL)
