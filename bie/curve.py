@@ -328,8 +328,10 @@ def solve_curve(curve: GeneratingCurve, force: float | None = 0.0, *, tol: float
     def finer(level: Resolution, d: CurveDiscrete) -> Resolution | None:
         return None if d.panels.size * REFINE_STEP > MAX_NODES else level.finer()
 
+    from .solver import rounding_floor  # the same measured floor as the folded solver (16 eps (32 + K))
+
     r = run_refinement(lambda level: solve_curve_once(curve, variant, level, alpha=alpha), res, finer, difference,
-                       tol, fixed=fixed)
+                       tol, fixed=fixed, floor=rounding_floor)
     d: CurveDiscrete = r.solution
     obs = observe(d)
     K, D = obs["K"][0], obs["D"][0]
@@ -337,7 +339,7 @@ def solve_curve(curve: GeneratingCurve, force: float | None = 0.0, *, tol: float
         force = obs["force"][0]
     V, v_hat, v_tilde = faxen.velocity(D, K, alpha, force, vol)
     dP = obs.get("dP_extra", (0.0, 0.0, 0.0))
-    dp_err = r.estimates.get("dP_extra", 0.0) * (abs(dP[1]) + abs(dP[2])) / max(abs(dP[0]), 1e-300)
+    dp_err = r.estimates.get("dP_extra", 0.0) * (abs(dP[1]) + abs(dP[2]))   # absolute, as BieSolution's
     result = CurveSolution(
         curve=curve, alpha=alpha, variant=variant, force=force, tol=tol, K=K, D=D, D_reciprocal=d.D_reciprocal,
         V=V, V_hat=v_hat, V_tilde=v_tilde, dP_extra=dP[0], dP_extra_error=float(dp_err), converged=r.converged,

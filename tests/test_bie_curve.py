@@ -15,6 +15,7 @@ import pytest
 from test_bie_solver import oberbeck_K
 
 import bie
+import mor
 from bie import operators as ops
 from bie.curve import solve_curve, solve_curve_once
 from bie.discrete import Resolution
@@ -127,3 +128,18 @@ def test_bad_curve_input():
         solve_curve(EGG, variant="free")
     with pytest.raises(ParameterError, match="curve"):
         bie.solve(0.5, shape="curve", curve=EGG, darcy=1e-3)
+
+
+@pytest.mark.parametrize("alpha, force", [(0.3, 5.0), (0.6, 0.0), (0.9, 0.0)])
+@pytest.mark.parametrize("tol", [1e-8, 1e-10])
+def test_curve_estimates_bound_the_error_of_a_sphere(alpha, force, tol):
+    """A sphere given as a curve against mor to 1e-13: the estimates of K and D (relative,
+    including the rounding floor the folded solver measured) and dP_extra_error (absolute, as
+    BieSolution's) bound the actual errors -- before the floor, D's estimate at alpha = 0.6
+    was 8e-15 for an error of 8.5e-14, and dP_extra_error a relative number."""
+    s = solve_curve(G.sphere(alpha), force, tol=tol)
+    m = mor.solve(alpha, force, tol=1e-13)
+    assert s.converged
+    assert abs(s.K / m.K - 1) <= s.estimates["K"] <= tol
+    assert abs(s.D / m.D - 1) <= s.estimates["D"] <= tol
+    assert abs(s.dP_extra - m.dP_extra) <= s.dP_extra_error
