@@ -44,7 +44,7 @@ from harmonic.refine import Refinement, changes, modes_for_tol, refine
 from harmonic.threads import single_thread
 
 from . import operators as ops
-from .discrete import REFINE_STEP, Resolution, initial_resolution, next_resolution
+from .discrete import REFINE_STEP, Resolution, initial_resolution, next_resolution, rounding_floor
 from .geometry import Spheroid, particle_panels
 from .wallmatrix import kgrid
 
@@ -194,10 +194,10 @@ def _difference(a: CoatedDiscrete, b: CoatedDiscrete, variant: str) -> dict[str,
 
 
 def _rounding_floor(x: CoatedDiscrete) -> float:
-    """Rounding of the single layer (:func:`bie.solver.rounding_floor`), amplified by the
+    """Rounding of the single layer (:func:`bie.discrete.rounding_floor`), amplified by the
     cancellation of the parts of K and D."""
     amp = max((abs(x.K_parts[0]) + abs(x.K_parts[1])) / abs(x.K), (abs(x.D_parts[0]) + abs(x.D_parts[1])) / abs(x.D))
-    return 16.0 * 2.220446049250313e-16 * (32.0 + abs(x.K)) * amp
+    return rounding_floor(x.K) * amp
 
 
 @dataclass

@@ -55,7 +55,7 @@ from harmonic.refine import refine as run_refinement
 from harmonic.threads import single_thread
 
 from . import operators as ops
-from .discrete import REFINE_STEP, Resolution, initial_resolution
+from .discrete import REFINE_STEP, Resolution, initial_resolution, rounding_floor
 from .geometry import Panels, can_panels, curve_edges, curve_panels
 from .quadrature import lagrange_matrix
 from .result import BieFields
@@ -328,10 +328,8 @@ def solve_curve(curve: GeneratingCurve, force: float | None = 0.0, *, tol: float
     def finer(level: Resolution, d: CurveDiscrete) -> Resolution | None:
         return None if d.panels.size * REFINE_STEP > MAX_NODES else level.finer()
 
-    from .solver import rounding_floor  # the same measured floor as the folded solver (16 eps (32 + K))
-
     r = run_refinement(lambda level: solve_curve_once(curve, variant, level, alpha=alpha), res, finer, difference,
-                       tol, fixed=fixed, floor=rounding_floor)
+                       tol, fixed=fixed, floor=lambda d: rounding_floor(d.K))
     d: CurveDiscrete = r.solution
     obs = observe(d)
     K, D = obs["K"][0], obs["D"][0]

@@ -24,6 +24,18 @@ REFINE_STEP = 1.4
 MAX_NODES = 1600  # cap on the particle's quadrature nodes (full curve)
 
 
+EPS = float(np.finfo(float).eps)
+
+
+def rounding_floor(K: float) -> float:
+    """The error of K and D that no refinement removes, ``16 eps (32 + K)``: measured against
+    the method of reflections in extended precision, the single layer with the tube's Green's
+    function loses 5-7.4 ``eps K`` in K and D near contact (alpha = 0.95 .. 0.9995: 4e-12 ..
+    5e-7), where the gap's lubrication forces amplify rounding, and up to ~1.2e-13 for small
+    spheres.  Every bie route's estimate carries it (rigid, coated, curve)."""
+    return 16.0 * EPS * (32.0 + abs(K))
+
+
 @dataclass(frozen=True)
 class Resolution:
     """Discretisation parameters: panel refinement factor, wavenumber grid bounds, and (for

@@ -36,12 +36,11 @@ from harmonic.particle import Body, CoatedCell, Particle, Sphere, describe
 from harmonic.particle import Spheroid as SpheroidParticle
 from harmonic.refine import Refinement, changes, refine
 
-from .discrete import Discrete, Resolution, initial_resolution, next_resolution, solve_once
+from .discrete import Discrete, Resolution, initial_resolution, next_resolution, rounding_floor, solve_once
 from .geometry import Spheroid
 from .result import BieSolution
 
 VARIANTS = ("green", "wall", "unbounded")
-EPS = 2.220446049250313e-16
 
 
 def solve(alpha: float | Particle, force: float | None = 0.0, *, tol: float = 1e-9, variant: str = "green",
@@ -190,16 +189,7 @@ def _refine(body: Spheroid, variant: str, res: Resolution, tol: float, force: fl
         return next_resolution(body, variant, level, d.panels.size)
 
     return refine(lambda level: solve_once(body, variant, level), res, finer, difference, tol, fixed=fixed,
-                  floor=rounding_floor, best_effort=best_effort)
-
-
-def rounding_floor(d: Discrete) -> float:
-    """The error no refinement removes, ``16 eps (32 + K)``: measured against the method of
-    reflections in extended precision, the single layer with the tube's Green's function
-    loses 5-7.4 ``eps K`` in K and D near contact (alpha = 0.95 .. 0.9995: 4e-12 .. 5e-7),
-    where the gap's lubrication forces amplify rounding, and up to ~1.2e-13 for small
-    spheres."""
-    return 16.0 * EPS * (32.0 + abs(d.K))
+                  floor=lambda d: rounding_floor(d.K), best_effort=best_effort)
 
 
 def _result(r: Refinement, particle: Sphere | SpheroidParticle, variant: str, force: float, velocity: float | None,

@@ -8,6 +8,7 @@ pole).  Displacements are physical (``x - X``, tube radii), i.e. ``eps u`` of (2
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
@@ -103,10 +104,11 @@ class FsiSolution:
     #: the route's converged discrete state, for a warm start (``fsi.solve(..., start=this)``)
     state: object | None = field(default=None, repr=False, compare=False)
 
-    @property
+    @functools.cached_property
     def features(self) -> dict[str, float]:
         """Contour features of the meridian section: area, perimeter, circularity,
-        deformation (1 - circularity), Taylor deformation (L - B)/(L + B)."""
+        deformation (1 - circularity), Taylor deformation (L - B)/(L + B) (computed once: the
+        properties below read it)."""
         return contour_features(self.surface.z, self.surface.rho)
 
     @property
